@@ -1,0 +1,1 @@
+# Benchmarks (filled by the bench work).

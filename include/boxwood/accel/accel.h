@@ -1,0 +1,102 @@
+#pragma once
+/// \file accel.h
+/// The one interface every acceleration structure answers (closest hit, any hit; one ray or a
+/// batch), its build options and its statistics.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "boxwood/core/ray.h"
+#include "boxwood/geometry/intersect_triangle.h"
+#include "boxwood/geometry/triangle.h"
+
+namespace boxwood {
+
+/// Front-to-back child order used by BVH traversal.
+enum class TraversalOrder : std::uint8_t {
+    distance,         ///< nearest child entry distance first
+    split_axis_sign,  ///< ray direction sign on the node's split axis
+    centroid_axis,    ///< sign on the axis where the children's centroids lie farthest apart
+};
+
+/// Which traversal code runs.
+enum class TraversalKernel : std::uint8_t {
+    iterative,  ///< the fast loop with a fixed-size stack
+    recursive,  ///< the textbook recursive traversal (reference structure)
+};
+
+/// Everything that selects and tunes an accelerator. Defaults are the documented ones.
+struct BuildOptions {
+    std::string accel = "bvh";           ///< brute | bvh
+    std::string builder = "binned-sah";  ///< median-alternate | median-longest | sweep-sah | binned-sah
+    int leaf_size = 4;                   ///< median: split while a node holds more; SAH: see docs
+    int bins = 32;                       ///< binned-sah: bins per axis (2..256)
+    float sah_traversal_cost = 1.0f;     ///< SAH cost of one node traversal (build only)
+    float sah_intersection_cost = 1.0f;  ///< SAH cost of one triangle test (build only)
+    TraversalOrder order = TraversalOrder::distance;
+    TraversalKernel kernel = TraversalKernel::iterative;
+    TriangleTest triangle_test = TriangleTest::watertight;
+    int threads = 0;                     ///< build threads; 0 = all cores
+
+    /// Throws InvalidArgument naming the parameter if a value is out of range or unknown.
+    void validate() const;
+};
+
+/// Statistics every accelerator reports (DESIGN.md s.3, s.5 `stats --json`).
+struct AccelStats {
+    std::string accel;
+    std::string builder;          ///< "" for structures without builders
+    std::uint64_t triangles = 0;  ///< all input triangles
+    std::uint64_t degenerate = 0; ///< zero-area or non-finite triangles kept out of the structure
+    std::uint64_t nodes = 0;      ///< inner + leaf nodes
+    std::uint64_t leaves = 0;
+    std::uint64_t max_depth = 0;  ///< root = depth 0
+    std::uint64_t bytes = 0;      ///< memory of the structure (nodes + reordered triangles + ids)
+    double build_ms = 0.0;
+    double sah_cost = 0.0;        ///< DESIGN.md s.3: traversal and intersection costs fixed at 1
+};
+
+/// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.
+struct TraversalCounters {
+    std::uint64_t nodes_visited = 0;
+    std::uint64_t triangles_tested = 0;
+};
+
+/// An acceleration structure over a fixed triangle array. Thread-safe for concurrent queries.
+class Accel {
+public:
+    virtual ~Accel() = default;
+
+    /// Closest hit with t in [ray.tmin, ray.tmax]; prim = invalid_prim on a miss.
+    virtual Hit intersect(const Ray& ray) const = 0;
+    /// True if anything lies in [ray.tmin, ray.tmax]; stops at the first hit found.
+    virtual bool occluded(const Ray& ray) const = 0;
+    /// intersect() with work counting (slower; for heatmaps and statistics).
+    virtual Hit intersect_counted(const Ray& ray, TraversalCounters& counters) const = 0;
+
+    /// Many rays on `threads` threads (0 = all cores). hits.size() must equal rays.size().
+    void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads = 0) const;
+    /// Many occlusion queries; result[i] = 1 if rays[i] is occluded, else 0.
+    void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result,
+                        int threads = 0) const;
+
+    virtual AccelStats stats() const = 0;
+};
+
+/// Builds the accelerator named by options.accel over `triangles` (primitive id = index).
+/// Degenerate triangles are skipped and counted. Throws InvalidArgument on bad options.
+std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options);
+
+/// Names accepted for BuildOptions::accel, builder, and the order/test parsers below.
+std::vector<std::string> accel_names();
+std::vector<std::string> bvh_builder_names();
+TraversalOrder parse_traversal_order(const std::string& name);  ///< distance|split-axis-sign|centroid-axis
+std::string to_string(TraversalOrder order);
+TriangleTest parse_triangle_test(const std::string& name);      ///< watertight|moller-trumbore
+std::string to_string(TriangleTest test);
+TraversalKernel parse_traversal_kernel(const std::string& name); ///< iterative|recursive
+std::string to_string(TraversalKernel kernel);
+
+}  // namespace boxwood

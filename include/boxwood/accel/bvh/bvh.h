@@ -1,0 +1,45 @@
+#pragma once
+/// \file bvh.h
+/// Binary BVH: built by one of four top-down builders, flattened into 32-byte nodes, with the
+/// triangles reordered into leaf order, traversed by an iterative or recursive kernel.
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+#include "boxwood/accel/bvh/bvh_node.h"
+
+namespace boxwood {
+
+class Bvh final : public Accel {
+public:
+    /// Builds over `triangles` (degenerate ones are skipped and counted) with options.builder.
+    Bvh(std::span<const Triangle> triangles, const BuildOptions& options);
+
+    Hit intersect(const Ray& ray) const override { return intersect_fn_(*this, ray); }
+    bool occluded(const Ray& ray) const override { return occluded_fn_(*this, ray); }
+    Hit intersect_counted(const Ray& ray, TraversalCounters& counters) const override {
+        return counted_fn_(*this, ray, counters);
+    }
+    AccelStats stats() const override { return stats_; }
+
+    /// The flattened tree (root at index 0) and the triangles in leaf order, for inspection
+    /// and structure checks. prim_ids()[i] is the primitive id of triangles()[i].
+    const std::vector<BvhNode>& nodes() const { return nodes_; }
+    const std::vector<Triangle>& triangles() const { return triangles_; }
+    const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
+
+    using IntersectFn = Hit (*)(const Bvh&, const Ray&);
+    using OccludedFn = bool (*)(const Bvh&, const Ray&);
+    using CountedFn = Hit (*)(const Bvh&, const Ray&, TraversalCounters&);
+
+private:
+    std::vector<BvhNode> nodes_;
+    std::vector<Triangle> triangles_;
+    std::vector<std::uint32_t> prim_ids_;
+    AccelStats stats_;
+    // Chosen once at construction from kernel x order x triangle test: one indirect call per ray.
+    IntersectFn intersect_fn_ = nullptr;
+    OccludedFn occluded_fn_ = nullptr;
+    CountedFn counted_fn_ = nullptr;
+};
+
+}  // namespace boxwood

@@ -1,0 +1,36 @@
+#pragma once
+/// \file ray.h
+/// Rays and hit records, laid out exactly like the binary .rays/.hits files (DESIGN.md s.4).
+#include <cstdint>
+#include <limits>
+
+#include "boxwood/core/vec3.h"
+
+namespace boxwood {
+
+inline constexpr float infinity = std::numeric_limits<float>::infinity();
+inline constexpr std::uint32_t invalid_prim = 0xFFFFFFFFu;
+
+/// A ray o + t*d for t in [tmin, tmax]; d need not be unit length (t is in units of |d|).
+/// 32 bytes: ox oy oz tmin dx dy dz tmax, the layout of a .rays record and of Embree's RTCRay.
+struct Ray {
+    Vec3 org;
+    float tmin = 0.0f;
+    Vec3 dir;
+    float tmax = infinity;
+};
+static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
+
+/// Closest-hit record: 16 bytes, the layout of a .hits record. On a miss t = +inf and
+/// prim = invalid_prim. Barycentrics: p = (1-u-v)*p0 + u*p1 + v*p2.
+struct Hit {
+    float t = infinity;
+    std::uint32_t prim = invalid_prim;
+    float u = 0.0f;
+    float v = 0.0f;
+
+    bool is_hit() const { return prim != invalid_prim; }
+};
+static_assert(sizeof(Hit) == 16, "Hit must match the 16-byte .hits record");
+
+}  // namespace boxwood

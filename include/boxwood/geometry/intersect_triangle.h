@@ -1,0 +1,173 @@
+#pragma once
+/// \file intersect_triangle.h
+/// Ray-triangle tests. Both report t in units of |d| and barycentrics (u, v) with
+/// p = (1-u-v)*p0 + u*p1 + v*p2, and accept a hit only for t in (tmin-closed) [tmin, tmax].
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+#include "boxwood/core/ray.h"
+#include "boxwood/geometry/triangle.h"
+
+namespace boxwood {
+
+/// Which ray-triangle test a kernel uses.
+enum class TriangleTest : std::uint8_t {
+    watertight,       ///< Woop, Benthin, Wald 2013: no ray slips through shared edges/vertices
+    moller_trumbore,  ///< Moller-Trumbore 1997: fewer operations, not watertight
+};
+
+/// Result of one ray-triangle test.
+struct TriangleHit {
+    float t, u, v;
+};
+
+/// Per-ray constants of the watertight test (computed once per ray): the axis permutation
+/// that makes z the dominant direction axis, and the shear that maps the ray onto +z.
+struct WatertightRay {
+    int kx, ky, kz;
+    float sx, sy, sz;
+
+    explicit WatertightRay(const Ray& ray) {
+        kz = max_abs_axis(ray.dir);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        // Swap kx and ky to keep the winding when the dominant component is negative.
+        if (ray.dir[kz] < 0.0f) std::swap(kx, ky);
+        sx = ray.dir[kx] / ray.dir[kz];
+        sy = ray.dir[ky] / ray.dir[kz];
+        sz = 1.0f / ray.dir[kz];
+    }
+};
+
+namespace detail {
+
+/// The watertight test carried out in double precision from the float inputs: used when float
+/// products overflow (coordinates near 1e19 and beyond) or t cancels badly in float.
+/// With inside_known, the caller has already decided in float that the ray passes inside the
+/// triangle (keeping that decision identical for neighbouring triangles); only t and the
+/// barycentrics are recomputed.
+inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, const Triangle& tri,
+                                        float tmax, TriangleHit& hit, bool inside_known = false) {
+    const double ox = ray.org[w.kx], oy = ray.org[w.ky], oz = ray.org[w.kz];
+    const double sx = double(ray.dir[w.kx]) / ray.dir[w.kz], sy = double(ray.dir[w.ky]) / ray.dir[w.kz];
+    const double sz = 1.0 / double(ray.dir[w.kz]);
+    auto shear = [&](Vec3 p, double& x, double& y, double& z) {
+        const double pz = double(p[w.kz]) - oz;
+        x = (double(p[w.kx]) - ox) - sx * pz;
+        y = (double(p[w.ky]) - oy) - sy * pz;
+        z = sz * pz;
+    };
+    double ax, ay, az, bx, by, bz, cx, cy, cz;
+    shear(tri.p0, ax, ay, az);
+    shear(tri.p1, bx, by, bz);
+    shear(tri.p2, cx, cy, cz);
+    const double eu = cx * by - cy * bx, ev = ax * cy - ay * cx, ew = bx * ay - by * ax;
+    if (!inside_known && (eu < 0.0 || ev < 0.0 || ew < 0.0) && (eu > 0.0 || ev > 0.0 || ew > 0.0))
+        return false;
+    const double det = eu + ev + ew;
+    if (det == 0.0 || !std::isfinite(det)) return false;
+    const double t = (eu * az + ev * bz + ew * cz) / det;
+    if (!(t >= double(ray.tmin) && t <= double(tmax))) return false;
+    hit = {float(t), float(ev / det), float(ew / det)};
+    return hit.t >= ray.tmin && hit.t <= tmax;
+}
+
+}  // namespace detail
+
+/// Watertight ray-triangle test (Woop, Benthin, Wald, JCGT 2013), double-sided.
+/// Returns true and fills `hit` when the ray hits the triangle with t in [tmin, tmax].
+/// Falls back to double precision when an edge function is exactly zero, as the paper does
+/// (so both triangles sharing that edge classify the ray the same way), and when float
+/// arithmetic overflows or loses t to cancellation on huge triangles.
+/// Requires compiling without FMA contraction (-ffp-contract=off): an FMA makes the edge
+/// functions of a shared edge differ between its two triangles and lets rays leak through.
+inline bool intersect_watertight(const Ray& ray, const WatertightRay& w, const Triangle& tri,
+                                 float tmax, TriangleHit& hit) {
+    const Vec3 a = tri.p0 - ray.org, b = tri.p1 - ray.org, c = tri.p2 - ray.org;
+    // Shear and scale the vertices into ray space.
+    const float ax = a[w.kx] - w.sx * a[w.kz], ay = a[w.ky] - w.sy * a[w.kz];
+    const float bx = b[w.kx] - w.sx * b[w.kz], by = b[w.ky] - w.sy * b[w.kz];
+    const float cx = c[w.kx] - w.sx * c[w.kz], cy = c[w.ky] - w.sy * c[w.kz];
+    // Scaled barycentrics (2-D edge functions).
+    float eu = cx * by - cy * bx;
+    float ev = ax * cy - ay * cx;
+    float ew = bx * ay - by * ax;
+    // The paper's fallback: on an exact zero, redo the products of the same float coordinates
+    // in double (exact), so the sign is right and both triangles of an edge agree.
+    if (eu == 0.0f || ev == 0.0f || ew == 0.0f) {
+        eu = float(double(cx) * double(by) - double(cy) * double(bx));
+        ev = float(double(ax) * double(cy) - double(ay) * double(cx));
+        ew = float(double(bx) * double(ay) - double(by) * double(ax));
+    }
+    // Float products overflowed (coordinates beyond ~1e19): do it all in double.
+    if (!std::isfinite(eu + ev + ew)) return detail::intersect_watertight_double(ray, w, tri, tmax, hit);
+    // Inside when all edge functions share a sign (either winding: double-sided).
+    if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f)) return false;
+    if (eu + ev + ew == 0.0f) return false;
+    const float det = eu + ev + ew;
+    const float az = w.sz * a[w.kz], bz = w.sz * b[w.kz], cz = w.sz * c[w.kz];
+    const float t_scaled = eu * az + ev * bz + ew * cz;
+    // t is a sum of products that cancels when the triangle straddles the origin's plane
+    // (huge triangles, origins near the surface): redo it in double when float has too few
+    // bits left. Also catches overflow. The inside/outside decision above stays in float.
+    const float magnitude = std::fabs(eu * az) + std::fabs(ev * bz) + std::fabs(ew * cz);
+    if (!(magnitude <= 0x1p10f * std::fabs(t_scaled)))
+        return detail::intersect_watertight_double(ray, w, tri, tmax, hit, /*inside_known=*/true);
+    // Compare t against [tmin, tmax] without dividing: multiply through by det.
+    if (det > 0.0f) {
+        if (t_scaled < ray.tmin * det || t_scaled > tmax * det) return false;
+    } else {
+        if (t_scaled > ray.tmin * det || t_scaled < tmax * det) return false;
+    }
+    const float inv_det = 1.0f / det;
+    const float t = t_scaled * inv_det;
+    // Guard against rounding of the products pushing t just outside the interval.
+    if (!(t >= ray.tmin && t <= tmax)) return false;
+    hit = {t, ev * inv_det, ew * inv_det};
+    return true;
+}
+
+/// Moller-Trumbore ray-triangle test, double-sided, with no epsilon on the determinant
+/// (slivers still hit). Not watertight: a ray through a shared edge may miss both triangles.
+inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri, float tmax,
+                                      TriangleHit& hit) {
+    const Vec3 e1 = tri.p1 - tri.p0, e2 = tri.p2 - tri.p0;
+    const Vec3 pvec = cross(ray.dir, e2);
+    const float det = dot(e1, pvec);
+    if (det == 0.0f || !std::isfinite(det)) return false;
+    const float inv_det = 1.0f / det;
+    const Vec3 tvec = ray.org - tri.p0;
+    const float u = dot(tvec, pvec) * inv_det;
+    if (!(u >= 0.0f && u <= 1.0f)) return false;
+    const Vec3 qvec = cross(tvec, e1);
+    const float v = dot(ray.dir, qvec) * inv_det;
+    if (!(v >= 0.0f && u + v <= 1.0f)) return false;
+    const float t = dot(e2, qvec) * inv_det;
+    if (!(t >= ray.tmin && t <= tmax)) return false;
+    hit = {t, u, v};
+    return true;
+}
+
+/// Per-ray state for either test, so kernels can be templated on the test.
+template <TriangleTest Test>
+struct TriangleTester;
+
+template <>
+struct TriangleTester<TriangleTest::watertight> {
+    WatertightRay w;
+    explicit TriangleTester(const Ray& ray) : w(ray) {}
+    bool operator()(const Ray& ray, const Triangle& tri, float tmax, TriangleHit& hit) const {
+        return intersect_watertight(ray, w, tri, tmax, hit);
+    }
+};
+
+template <>
+struct TriangleTester<TriangleTest::moller_trumbore> {
+    explicit TriangleTester(const Ray&) {}
+    bool operator()(const Ray& ray, const Triangle& tri, float tmax, TriangleHit& hit) const {
+        return intersect_moller_trumbore(ray, tri, tmax, hit);
+    }
+};
+
+}  // namespace boxwood

@@ -1,0 +1,123 @@
+#include "boxwood/accel/accel.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/core/check.h"
+#include "boxwood/core/error.h"
+
+namespace boxwood {
+
+namespace {
+
+std::string join(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+    return out;
+}
+
+bool contains(const std::vector<std::string>& names, const std::string& name) {
+    for (const auto& n : names)
+        if (n == name) return true;
+    return false;
+}
+
+/// Runs body over [0, n) in chunks on `threads` threads (0 = all cores).
+template <typename Body>
+void parallel_chunks(std::size_t n, int threads, Body&& body) {
+    auto run = [&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                              for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+                          });
+    };
+    if (threads > 0) {
+        tbb::task_arena arena(threads);
+        arena.execute(run);
+    } else {
+        run();
+    }
+}
+
+}  // namespace
+
+std::vector<std::string> accel_names() { return {"brute", "bvh"}; }
+
+std::vector<std::string> bvh_builder_names() {
+    return {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
+}
+
+TraversalOrder parse_traversal_order(const std::string& name) {
+    if (name == "distance") return TraversalOrder::distance;
+    if (name == "split-axis-sign") return TraversalOrder::split_axis_sign;
+    if (name == "centroid-axis") return TraversalOrder::centroid_axis;
+    throw InvalidArgument("unknown traversal order '" + name +
+                          "' (expected distance, split-axis-sign or centroid-axis)");
+}
+
+std::string to_string(TraversalOrder order) {
+    switch (order) {
+        case TraversalOrder::distance: return "distance";
+        case TraversalOrder::split_axis_sign: return "split-axis-sign";
+        case TraversalOrder::centroid_axis: return "centroid-axis";
+    }
+    return "?";
+}
+
+TriangleTest parse_triangle_test(const std::string& name) {
+    if (name == "watertight") return TriangleTest::watertight;
+    if (name == "moller-trumbore") return TriangleTest::moller_trumbore;
+    throw InvalidArgument("unknown triangle test '" + name + "' (expected watertight or moller-trumbore)");
+}
+
+std::string to_string(TriangleTest test) {
+    return test == TriangleTest::watertight ? "watertight" : "moller-trumbore";
+}
+
+TraversalKernel parse_traversal_kernel(const std::string& name) {
+    if (name == "iterative") return TraversalKernel::iterative;
+    if (name == "recursive") return TraversalKernel::recursive;
+    throw InvalidArgument("unknown traversal kernel '" + name + "' (expected iterative or recursive)");
+}
+
+std::string to_string(TraversalKernel kernel) {
+    return kernel == TraversalKernel::iterative ? "iterative" : "recursive";
+}
+
+void BuildOptions::validate() const {
+    if (!contains(accel_names(), accel))
+        throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join(accel_names()) + ")");
+    if (!contains(bvh_builder_names(), builder))
+        throw InvalidArgument("unknown BVH builder '" + builder + "' (expected " +
+                              join(bvh_builder_names()) + ")");
+    if (leaf_size < 1 || leaf_size > 1024)
+        throw InvalidArgument("leaf size " + std::to_string(leaf_size) + " is out of range (1..1024)");
+    if (bins < 2 || bins > 256)
+        throw InvalidArgument("bin count " + std::to_string(bins) + " is out of range (2..256)");
+    if (!(sah_traversal_cost >= 0.0f) || !(sah_traversal_cost < 1e6f))
+        throw InvalidArgument("SAH traversal cost must be a finite value >= 0");
+    if (!(sah_intersection_cost > 0.0f) || !(sah_intersection_cost < 1e6f))
+        throw InvalidArgument("SAH intersection cost must be a finite value > 0");
+    if (threads < 0) throw InvalidArgument("thread count must be >= 0 (0 = all cores)");
+}
+
+std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
+    options.validate();
+    if (options.accel == "brute") return std::make_unique<BruteForce>(triangles, options.triangle_test);
+    return std::make_unique<Bvh>(triangles, options);
+}
+
+void Accel::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads) const {
+    BOXWOOD_CHECK(rays.size() == hits.size());
+    parallel_chunks(rays.size(), threads, [&](std::size_t i) { hits[i] = intersect(rays[i]); });
+}
+
+void Accel::occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result, int threads) const {
+    BOXWOOD_CHECK(rays.size() == result.size());
+    parallel_chunks(rays.size(), threads, [&](std::size_t i) { result[i] = occluded(rays[i]) ? 1 : 0; });
+}
+
+}  // namespace boxwood

@@ -1,0 +1,70 @@
+#pragma once
+/// \file build_tree.h
+/// The plain binary tree every BVH builder emits (the build layout), before flattening into
+/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes and
+/// centroids (as in madmann91/bvh).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "boxwood/core/bbox.h"
+
+namespace boxwood::bvh {
+
+/// One node of the build tree. A leaf covers prim_order[first, first + count); an inner node
+/// has two children (indices into BuildTree::nodes). `axis` is the split axis of an inner node:
+/// the left child holds the primitives with the smaller centroids on that axis.
+struct BuildNode {
+    BBox box;
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;
+    std::uint32_t left = 0;
+    std::uint32_t right = 0;
+    std::uint8_t axis = 0;
+    bool leaf = true;
+};
+
+/// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
+/// permutation of [0, n) such that every leaf's primitives are contiguous.
+struct BuildTree {
+    std::vector<BuildNode> nodes;
+    std::vector<std::uint32_t> prim_order;
+};
+
+/// Inputs and knobs shared by the builders.
+struct BuildInput {
+    std::span<const BBox> boxes;      ///< one box per primitive
+    std::span<const Vec3> centroids;  ///< one centroid per primitive
+    int leaf_size = 4;
+    int bins = 32;
+    float traversal_cost = 1.0f;
+    float intersection_cost = 1.0f;
+};
+
+/// Past this depth SAH builders split at the median index, so any tree stays under
+/// max_tree_depth levels (the traversal stack size) whatever the input.
+inline constexpr int sah_depth_limit = 96;
+inline constexpr int max_tree_depth = 128;
+
+enum class MedianAxis { alternate, longest };
+
+/// Median split: axis = depth % 3 (alternate) or the node box's longest axis (longest);
+/// nth_element at the middle index; split while a node holds more than leaf_size.
+BuildTree build_median_split(const BuildInput& input, MedianAxis axis_rule);
+/// Full-sweep SAH over centroids presorted on all three axes: O(n log n).
+BuildTree build_sweep_sah(const BuildInput& input);
+/// Binned SAH on the centroid bounds; large nodes are binned and split in parallel (oneTBB).
+BuildTree build_binned_sah(const BuildInput& input);
+
+/// SAH cost of splitting a node of area node_area into (left_area, left_count) and
+/// (right_area, right_count), relative to the node: Ct + Ci * (A_L N_L + A_R N_R) / A.
+inline double split_cost(const BuildInput& in, double node_area, double left_area,
+                         std::size_t left_count, double right_area, std::size_t right_count) {
+    if (node_area <= 0.0)  // every box is a point: only the counts matter
+        return in.traversal_cost + in.intersection_cost * 0.5 * double(left_count + right_count);
+    return in.traversal_cost + in.intersection_cost *
+                                   (left_area * double(left_count) + right_area * double(right_count)) /
+                                   node_area;
+}
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,140 @@
+#include "boxwood/accel/bvh/bvh.h"
+
+#include <chrono>
+
+#include <tbb/task_arena.h>
+
+#include "builders/build_tree.h"
+#include "flatten.h"
+#include "traverse/traverse.h"
+
+namespace boxwood {
+
+namespace {
+
+using bvh::ClosestHitState;
+
+template <TraversalKernel Kernel, TraversalOrder Order, TriangleTest Test>
+struct Kernels {
+    template <bool AnyHit, bool Count>
+    static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
+        if constexpr (Kernel == TraversalKernel::iterative)
+            return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c);
+        else
+            return bvh::traverse_recursive<Order, Test, AnyHit, Count>(b, s, c);
+    }
+    static Hit intersect(const Bvh& b, const Ray& ray) {
+        ClosestHitState<Test> s(ray);
+        run<false, false>(b, s, nullptr);
+        return s.hit;
+    }
+    static bool occluded(const Bvh& b, const Ray& ray) {
+        ClosestHitState<Test> s(ray);
+        return run<true, false>(b, s, nullptr);
+    }
+    static Hit counted(const Bvh& b, const Ray& ray, TraversalCounters& c) {
+        ClosestHitState<Test> s(ray);
+        run<false, true>(b, s, &c);
+        return s.hit;
+    }
+};
+
+struct KernelSet {
+    Bvh::IntersectFn intersect;
+    Bvh::OccludedFn occluded;
+    Bvh::CountedFn counted;
+};
+
+template <TraversalKernel K, TraversalOrder O, TriangleTest T>
+KernelSet kernel_set() {
+    return {&Kernels<K, O, T>::intersect, &Kernels<K, O, T>::occluded, &Kernels<K, O, T>::counted};
+}
+
+template <TraversalKernel K, TraversalOrder O>
+KernelSet select_test(TriangleTest t) {
+    return t == TriangleTest::watertight ? kernel_set<K, O, TriangleTest::watertight>()
+                                         : kernel_set<K, O, TriangleTest::moller_trumbore>();
+}
+
+template <TraversalKernel K>
+KernelSet select_order(TraversalOrder o, TriangleTest t) {
+    switch (o) {
+        case TraversalOrder::distance: return select_test<K, TraversalOrder::distance>(t);
+        case TraversalOrder::split_axis_sign: return select_test<K, TraversalOrder::split_axis_sign>(t);
+        case TraversalOrder::centroid_axis: return select_test<K, TraversalOrder::centroid_axis>(t);
+    }
+    return select_test<K, TraversalOrder::distance>(t);
+}
+
+KernelSet select_kernels(const BuildOptions& o) {
+    return o.kernel == TraversalKernel::iterative
+               ? select_order<TraversalKernel::iterative>(o.order, o.triangle_test)
+               : select_order<TraversalKernel::recursive>(o.order, o.triangle_test);
+}
+
+bvh::BuildTree run_builder(const bvh::BuildInput& input, const std::string& builder) {
+    if (builder == "median-alternate") return bvh::build_median_split(input, bvh::MedianAxis::alternate);
+    if (builder == "median-longest") return bvh::build_median_split(input, bvh::MedianAxis::longest);
+    if (builder == "sweep-sah") return bvh::build_sweep_sah(input);
+    return bvh::build_binned_sah(input);
+}
+
+}  // namespace
+
+Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
+    options.validate();
+    const auto start = std::chrono::steady_clock::now();
+
+    // Keep degenerate triangles out; remember each kept triangle's primitive id.
+    std::vector<std::uint32_t> kept;
+    kept.reserve(triangles.size());
+    for (std::size_t i = 0; i < triangles.size(); ++i)
+        if (!is_degenerate(triangles[i])) kept.push_back(std::uint32_t(i));
+    std::vector<BBox> boxes(kept.size());
+    std::vector<Vec3> centroids(kept.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+        boxes[i] = triangles[kept[i]].bounds();
+        centroids[i] = boxes[i].center();
+    }
+
+    bvh::BuildInput input;
+    input.boxes = boxes;
+    input.centroids = centroids;
+    input.leaf_size = options.leaf_size;
+    input.bins = options.bins;
+    input.traversal_cost = options.sah_traversal_cost;
+    input.intersection_cost = options.sah_intersection_cost;
+
+    bvh::BuildTree tree;
+    if (options.threads > 0) {
+        tbb::task_arena arena(options.threads);
+        arena.execute([&] { tree = run_builder(input, options.builder); });
+    } else {
+        tree = run_builder(input, options.builder);
+    }
+    bvh::FlatTree flat = bvh::flatten(tree);
+    nodes_ = std::move(flat.nodes);
+    triangles_.resize(flat.leaf_order.size());
+    prim_ids_.resize(flat.leaf_order.size());
+    for (std::size_t i = 0; i < flat.leaf_order.size(); ++i) {
+        prim_ids_[i] = kept[flat.leaf_order[i]];
+        triangles_[i] = triangles[prim_ids_[i]];
+    }
+
+    stats_.build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats_.accel = "bvh";
+    stats_.builder = options.builder;
+    stats_.triangles = triangles.size();
+    stats_.degenerate = triangles.size() - kept.size();
+    stats_.bytes = nodes_.size() * sizeof(BvhNode) + triangles_.size() * sizeof(Triangle) +
+                   prim_ids_.size() * sizeof(std::uint32_t);
+    bvh::compute_tree_stats(nodes_, stats_);
+
+    const KernelSet k = select_kernels(options);
+    intersect_fn_ = k.intersect;
+    occluded_fn_ = k.occluded;
+    counted_fn_ = k.counted;
+}
+
+}  // namespace boxwood

@@ -1,0 +1,23 @@
+#pragma once
+/// \file flatten.h
+/// Converts the build layout (BuildTree) into the traversal layout (32-byte BvhNode array,
+/// children adjacent, depth-first order) and reorders the primitives into leaf order.
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+#include "boxwood/accel/bvh/bvh_node.h"
+#include "builders/build_tree.h"
+
+namespace boxwood::bvh {
+
+struct FlatTree {
+    std::vector<BvhNode> nodes;
+    std::vector<std::uint32_t> leaf_order;  ///< leaf_order[i] = build-input index of slot i
+};
+
+FlatTree flatten(const BuildTree& tree);
+
+/// Fills nodes, leaves, max_depth and sah_cost (DESIGN.md s.3, costs fixed at 1) of `stats`.
+void compute_tree_stats(const std::vector<BvhNode>& nodes, AccelStats& stats);
+
+}  // namespace boxwood::bvh

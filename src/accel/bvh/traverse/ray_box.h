@@ -1,0 +1,50 @@
+#pragma once
+/// \file ray_box.h
+/// The slab test with per-ray precomputation, robust for axis-parallel and -0.0 directions.
+#include <cstdint>
+
+#include "boxwood/accel/bvh/bvh_node.h"
+#include "boxwood/core/ray.h"
+
+namespace boxwood::bvh {
+
+/// 1 + 2*gamma(3) with gamma(n) = n*eps/(1 - n*eps), eps = 2^-24: scaling each slab's exit
+/// distance by it makes the float slab test conservative (Ize 2013, "Robust BVH ray
+/// traversal"), so rounding never loses a box that the exact ray touches.
+inline constexpr float slab_exit_scale = 1.0f + 2.0f * (3.0f * 0x1p-24f / (1.0f - 3.0f * 0x1p-24f));
+
+/// Per-ray constants of the slab test, computed once per ray.
+struct RayBoxPrecomp {
+    float org[3];
+    float inv_dir[3];
+    std::uint32_t negative[3];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
+
+    explicit RayBoxPrecomp(const Ray& ray) {
+        for (int a = 0; a < 3; ++a) {
+            org[a] = ray.org[a];
+            inv_dir[a] = 1.0f / ray.dir[a];  // +-inf for a zero component: IEEE, no fast-math
+            // The sign bit of the reciprocal, not d >= 0: -0.0 must select the far plane first.
+            negative[a] = std::signbit(inv_dir[a]) ? 1u : 0u;
+        }
+    }
+};
+
+/// Slab test of a node's box against [tmin, tmax]. On a hit, t_entry is the entry distance
+/// (>= tmin). A NaN from 0 * inf (origin on a slab plane of an axis-parallel ray) is ignored by
+/// the comparisons, so it counts as inside that slab and can never turn a hit into a miss.
+inline bool intersect_box(const BvhNode& node, const RayBoxPrecomp& r, float tmin, float tmax,
+                          float& t_entry) {
+    float t0 = tmin, t1 = tmax;
+    for (int a = 0; a < 3; ++a) {
+        const float near_plane = r.negative[a] ? node.hi[a] : node.lo[a];
+        const float far_plane = r.negative[a] ? node.lo[a] : node.hi[a];
+        const float t_near = (near_plane - r.org[a]) * r.inv_dir[a];
+        const float t_far = (far_plane - r.org[a]) * r.inv_dir[a] * slab_exit_scale;
+        t0 = t_near > t0 ? t_near : t0;
+        t1 = t_far < t1 ? t_far : t1;
+    }
+    t_entry = t0;
+    return t0 <= t1;
+}
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,147 @@
+#pragma once
+/// \file traverse.h
+/// BVH2 traversal kernels, templated on child order, triangle test, any-hit and counting.
+/// `iterative` is the fast kernel (fixed stack, early out); `recursive` mirrors the textbook
+/// structure and serves as its readable twin. Both return exactly the same hits.
+#include <cmath>
+
+#include "boxwood/core/check.h"
+
+#include "boxwood/accel/bvh/bvh.h"
+#include "builders/build_tree.h"
+#include "traverse/ray_box.h"
+
+namespace boxwood::bvh {
+
+/// True when the first child (nodes[index]) should be visited before the second.
+template <TraversalOrder Order>
+inline bool first_child_first(const BvhNode& parent, const RayBoxPrecomp& r, float t_first, float t_second) {
+    if constexpr (Order == TraversalOrder::distance) {
+        return t_first <= t_second;
+    } else if constexpr (Order == TraversalOrder::split_axis_sign) {
+        // The first child holds the smaller centroids on the split axis.
+        return r.negative[parent.split_axis()] == 0;
+    } else {
+        const int axis = parent.centroid_axis();
+        return parent.first_child_lower_on_centroid_axis() == (r.negative[axis] == 0);
+    }
+}
+
+/// Closest-hit state shared by both kernels.
+template <TriangleTest Test>
+struct ClosestHitState {
+    const Ray& ray;
+    RayBoxPrecomp box_ray;
+    TriangleTester<Test> tester;
+    float best_t;
+    Hit hit;
+
+    explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), tester(r), best_t(r.tmax) {}
+};
+
+/// Tests a leaf's triangles; returns true on the first hit when AnyHit.
+template <TriangleTest Test, bool AnyHit, bool Count>
+inline bool intersect_leaf(const Bvh& bvh, const BvhNode& leaf, ClosestHitState<Test>& s,
+                           TraversalCounters* counters) {
+    const Triangle* tris = bvh.triangles().data();
+    const std::uint32_t end = leaf.index + leaf.count();
+    if constexpr (Count) counters->triangles_tested += leaf.count();
+    for (std::uint32_t i = leaf.index; i < end; ++i) {
+        TriangleHit h;
+        if (s.tester(s.ray, tris[i], s.best_t, h)) {
+            if constexpr (AnyHit) return true;
+            // Strict: on exact ties keep the lower primitive id, as brute force does.
+            const std::uint32_t prim = bvh.prim_ids()[i];
+            if (h.t < s.best_t || (h.t == s.best_t && prim < s.hit.prim)) {
+                s.best_t = h.t;
+                s.hit = {h.t, prim, h.u, h.v};
+            }
+        }
+    }
+    return false;
+}
+
+/// The fast kernel. Returns true (AnyHit) on the first hit; fills s.hit (closest hit).
+template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
+bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCounters* counters) {
+    const std::vector<BvhNode>& nodes = bvh.nodes();
+    if (nodes.empty()) return false;
+    float t_root;
+    if (!intersect_box(nodes[0], s.box_ray, s.ray.tmin, s.best_t, t_root)) return false;
+
+    struct Entry {
+        std::uint32_t node;
+        float t_entry;
+    };
+    Entry stack[max_tree_depth + 1];  // one pushed sibling per level at most
+    int top = 0;
+    std::uint32_t current = 0;
+    for (;;) {
+        const BvhNode& node = nodes[current];
+        if constexpr (Count) counters->nodes_visited++;
+        if (!node.is_leaf()) {
+            // Test both children; descend into the nearer (by policy), push the other.
+            const std::uint32_t a = node.index, b = node.index + 1;
+            float ta, tb;
+            const bool hit_a = intersect_box(nodes[a], s.box_ray, s.ray.tmin, s.best_t, ta);
+            const bool hit_b = intersect_box(nodes[b], s.box_ray, s.ray.tmin, s.best_t, tb);
+            if (hit_a && hit_b) {
+                const bool a_first = first_child_first<Order>(node, s.box_ray, ta, tb);
+                current = a_first ? a : b;
+                stack[top++] = a_first ? Entry{b, tb} : Entry{a, ta};
+                BOXWOOD_DCHECK(top <= max_tree_depth);
+                continue;
+            }
+            if (hit_a || hit_b) {
+                current = hit_a ? a : b;
+                continue;
+            }
+        } else if (intersect_leaf<Test, AnyHit, Count>(bvh, node, s, counters)) {
+            return true;
+        }
+        // Pop, skipping nodes that start beyond the closest hit found since they were pushed.
+        for (;;) {
+            if (top == 0) return false;
+            const Entry e = stack[--top];
+            if (e.t_entry <= s.best_t) {
+                current = e.node;
+                break;
+            }
+        }
+    }
+}
+
+/// The textbook recursive kernel: visit(node) tests the node's box, then its triangles or
+/// its children in the chosen order.
+template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
+bool visit_recursive(const Bvh& bvh, std::uint32_t index, ClosestHitState<Test>& s,
+                     TraversalCounters* counters) {
+    const BvhNode& node = bvh.nodes()[index];
+    if constexpr (Count) counters->nodes_visited++;
+    if (node.is_leaf()) return intersect_leaf<Test, AnyHit, Count>(bvh, node, s, counters);
+    const auto& nodes = bvh.nodes();
+    float ta, tb;
+    const bool hit_a = intersect_box(nodes[node.index], s.box_ray, s.ray.tmin, s.best_t, ta);
+    const bool hit_b = intersect_box(nodes[node.index + 1], s.box_ray, s.ray.tmin, s.best_t, tb);
+    const bool a_first = !hit_b || (hit_a && first_child_first<Order>(node, s.box_ray, ta, tb));
+    const std::uint32_t near_child = a_first ? node.index : node.index + 1;
+    const std::uint32_t far_child = a_first ? node.index + 1 : node.index;
+    const bool hit_near = a_first ? hit_a : hit_b, hit_far = a_first ? hit_b : hit_a;
+    const float t_far = a_first ? tb : ta;
+    if (hit_near && visit_recursive<Order, Test, AnyHit, Count>(bvh, near_child, s, counters)) return true;
+    // Early out: the far child is skipped if it starts beyond the closest hit so far.
+    if (hit_far && t_far <= s.best_t)
+        return visit_recursive<Order, Test, AnyHit, Count>(bvh, far_child, s, counters);
+    return false;
+}
+
+template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
+bool traverse_recursive(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCounters* counters) {
+    const auto& nodes = bvh.nodes();
+    if (nodes.empty()) return false;
+    float t_root;
+    if (!intersect_box(nodes[0], s.box_ray, s.ray.tmin, s.best_t, t_root)) return false;
+    return visit_recursive<Order, Test, AnyHit, Count>(bvh, 0, s, counters);
+}
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,30 @@
+# Every tests/<suite>/test_*.cpp becomes one GoogleTest executable registered with ctest,
+# labelled by its suite folder (unit, property, cli).
+set(BOXWOOD_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH "Shared test scenes")
+
+add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp)
+target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(boxwood_test_support PUBLIC boxwood_accel boxwood_io GTest::gtest)
+target_compile_definitions(boxwood_test_support PUBLIC
+  BOXWOOD_SCENES_DIR="${BOXWOOD_SCENES_DIR}"
+  BOXWOOD_CLI="$<TARGET_FILE:boxwood>"
+  BOXWOOD_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+function(boxwood_add_test_suite suite)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/test_*.cpp)
+  foreach(source ${sources})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE boxwood_test_support GTest::gtest_main)
+    add_test(NAME ${suite}.${name} COMMAND ${name})
+    set_tests_properties(${suite}.${name} PROPERTIES LABELS ${suite}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    if(suite STREQUAL "cli")
+      add_dependencies(${name} boxwood)
+    endif()
+  endforeach()
+endfunction()
+
+boxwood_add_test_suite(unit)
+boxwood_add_test_suite(property)
+boxwood_add_test_suite(cli)

@@ -1,0 +1,170 @@
+// The BVH's structure after every build: children inside parents, every non-degenerate
+// triangle referenced exactly once, no empty nodes, leaf sizes, and stats equal to a recount.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+
+#include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/core/error.h"
+#include "synthetic.h"
+
+namespace boxwood {
+namespace {
+
+BBox box_of(const BvhNode& n) { return {{n.lo[0], n.lo[1], n.lo[2]}, {n.hi[0], n.hi[1], n.hi[2]}}; }
+
+/// Recounts everything from the node array and checks the invariants.
+void check_structure(const Bvh& bvh, std::span<const Triangle> input, int leaf_size, bool sah) {
+    const auto& nodes = bvh.nodes();
+    const AccelStats s = bvh.stats();
+    std::size_t non_degenerate = 0;
+    for (const auto& t : input) non_degenerate += !is_degenerate(t);
+    EXPECT_EQ(s.triangles, input.size());
+    EXPECT_EQ(s.degenerate, input.size() - non_degenerate);
+    ASSERT_EQ(bvh.triangles().size(), non_degenerate);
+    if (non_degenerate == 0) {
+        EXPECT_TRUE(nodes.empty());
+        EXPECT_EQ(s.sah_cost, 0.0);
+        return;
+    }
+    std::vector<int> referenced(input.size(), 0);
+    std::uint64_t leaves = 0, max_depth = 0;
+    double cost = 0.0;
+    const double root_area = box_of(nodes[0]).surface_area();
+    std::function<void(std::uint32_t, std::uint64_t)> walk = [&](std::uint32_t i, std::uint64_t depth) {
+        ASSERT_LT(i, nodes.size());
+        const BvhNode& n = nodes[i];
+        const BBox box = box_of(n);
+        max_depth = std::max(max_depth, depth);
+        if (n.is_leaf()) {
+            ++leaves;
+            cost += box.surface_area() / root_area * n.count();
+            EXPECT_LE(n.count(), std::uint32_t(leaf_size)) << "leaf " << i;
+            ASSERT_LE(n.index + n.count(), bvh.triangles().size());
+            BBox tight;
+            for (std::uint32_t k = n.index; k < n.index + n.count(); ++k) {
+                const std::uint32_t prim = bvh.prim_ids()[k];
+                ASSERT_LT(prim, input.size());
+                referenced[prim]++;
+                EXPECT_FALSE(is_degenerate(input[prim]));
+                EXPECT_TRUE(box.contains(input[prim].bounds())) << "triangle " << prim << " outside leaf " << i;
+                const Triangle& t = bvh.triangles()[k];
+                EXPECT_TRUE(t.p0 == input[prim].p0 && t.p1 == input[prim].p1 && t.p2 == input[prim].p2);
+                tight.extend(input[prim].bounds());
+            }
+            EXPECT_TRUE(tight.lo == box.lo && tight.hi == box.hi) << "leaf box not tight, node " << i;
+            return;
+        }
+        cost += box.surface_area() / root_area;
+        ASSERT_LT(n.index + 1, nodes.size());
+        EXPECT_GT(n.index, i) << "children must come after their parent";
+        for (std::uint32_t c : {n.index, n.index + 1}) {
+            EXPECT_TRUE(box.contains(box_of(nodes[c]))) << "child " << c << " outside parent " << i;
+            walk(c, depth + 1);
+        }
+        // Parent box is the union of its children (tight).
+        BBox u = merge(box_of(nodes[n.index]), box_of(nodes[n.index + 1]));
+        EXPECT_TRUE(u.lo == box.lo && u.hi == box.hi) << "inner box not tight, node " << i;
+    };
+    walk(0, 0);
+    for (std::size_t p = 0; p < input.size(); ++p)
+        EXPECT_EQ(referenced[p], is_degenerate(input[p]) ? 0 : 1) << "triangle " << p;
+    EXPECT_EQ(s.nodes, nodes.size());
+    EXPECT_EQ(s.leaves, leaves);
+    EXPECT_EQ(s.nodes, 2 * leaves - 1) << "a binary tree with no empty nodes";
+    EXPECT_EQ(s.max_depth, max_depth);
+    EXPECT_NEAR(s.sah_cost, cost, 1e-9 * cost);
+    EXPECT_LT(max_depth, 128u);
+    EXPECT_EQ(s.bytes, nodes.size() * 32 + bvh.triangles().size() * (sizeof(Triangle) + 4));
+    EXPECT_GT(s.build_ms, 0.0);
+    (void)sah;
+}
+
+const char* builders[] = {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
+
+TEST(BvhStructure, EveryBuilderOnSyntheticScenes) {
+    std::vector<std::pair<std::string, std::vector<Triangle>>> scenes = {
+        {"soup", test::random_soup(5000, 21)},
+        {"quads", test::axis_aligned_quads(10)},
+        {"sphere", test::closed_sphere({0, 0, 0}, 1, 3)},
+        {"hostile", test::hostile_triangles(22)},
+        {"one", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}},
+        {"empty", {}},
+    };
+    // Identical triangles (identical centroids): builders must still terminate and split.
+    scenes.push_back({"identical", std::vector<Triangle>(300, Triangle{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}})});
+    // Sorted along one axis: the lecture's worst case for builds.
+    std::vector<Triangle> sorted;
+    for (int i = 0; i < 4000; ++i) {
+        float x = float(i) * 0.01f;
+        sorted.push_back({{x, 0, 0}, {x + 0.005f, 1, 0}, {x, 0, 1}});
+    }
+    scenes.push_back({"sorted", sorted});
+    // Exponentially spaced: tempts SAH into a deep, list-like tree.
+    std::vector<Triangle> exponential;
+    for (int i = 0; i < 2000; ++i) {
+        float x = std::pow(1.02f, float(i));
+        exponential.push_back({{x, 0, 0}, {x * 1.001f, 1e-3f, 0}, {x, 0, 1e-3f}});
+    }
+    scenes.push_back({"exponential", exponential});
+    for (const auto& [name, tris] : scenes)
+        for (const char* builder : builders)
+            for (int leaf_size : {1, 2, 4, 8, 16}) {
+                SCOPED_TRACE(name + " " + builder + " leaf " + std::to_string(leaf_size));
+                BuildOptions options;
+                options.builder = builder;
+                options.leaf_size = leaf_size;
+                Bvh bvh(tris, options);
+                check_structure(bvh, tris, leaf_size, std::string(builder).find("sah") != std::string::npos);
+            }
+}
+
+TEST(BvhStructure, NodesAre32Bytes) {
+    EXPECT_EQ(sizeof(BvhNode), 32u);
+    EXPECT_EQ(alignof(BvhNode), 32u);
+}
+
+TEST(BvhStructure, SahBuildersBeatMedianOnCost) {
+    auto tris = test::random_soup(20000, 23);
+    auto cost = [&](const char* builder) {
+        BuildOptions o;
+        o.builder = builder;
+        return Bvh(tris, o).stats().sah_cost;
+    };
+    const double sweep = cost("sweep-sah"), binned = cost("binned-sah");
+    EXPECT_LT(sweep, cost("median-alternate"));
+    EXPECT_LT(binned, cost("median-alternate"));
+    // Binned SAH approximates the full sweep closely.
+    EXPECT_LT(binned, sweep * 1.05);
+}
+
+TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
+    auto tris = test::random_soup(50000, 24);
+    BuildOptions one;
+    one.threads = 1;
+    BuildOptions all;
+    all.threads = 0;
+    Bvh a(tris, one), b(tris, all);
+    ASSERT_EQ(a.nodes().size(), b.nodes().size());
+    EXPECT_EQ(0, std::memcmp(a.nodes().data(), b.nodes().data(), a.nodes().size() * sizeof(BvhNode)));
+    EXPECT_EQ(a.prim_ids(), b.prim_ids());
+}
+
+TEST(BvhStructure, RejectsBadOptions) {
+    std::vector<Triangle> tris = test::random_soup(10, 25);
+    BuildOptions o;
+    o.builder = "nope";
+    EXPECT_THROW(Bvh(tris, o), InvalidArgument);
+    o = {};
+    o.leaf_size = 0;
+    EXPECT_THROW(Bvh(tris, o), InvalidArgument);
+    o = {};
+    o.bins = 1;
+    EXPECT_THROW(Bvh(tris, o), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace boxwood
