@@ -31,18 +31,20 @@ void check_structure(const Bvh& bvh, std::span<const Triangle> input, int leaf_s
         return;
     }
     std::vector<int> referenced(input.size(), 0);
-    std::uint64_t leaves = 0, max_depth = 0;
+    std::uint64_t leaves = 0, max_depth = 0, reached = 0;
     double cost = 0.0;
     const double root_area = box_of(nodes[0]).surface_area();
     std::function<void(std::uint32_t, std::uint64_t)> walk = [&](std::uint32_t i, std::uint64_t depth) {
         ASSERT_LT(i, nodes.size());
         const BvhNode& n = nodes[i];
         const BBox box = box_of(n);
+        ++reached;
         max_depth = std::max(max_depth, depth);
         if (n.is_leaf()) {
             ++leaves;
             cost += box.surface_area() / root_area * n.count();
-            EXPECT_LE(n.count(), std::uint32_t(leaf_size)) << "leaf " << i;
+            // SAH builders may keep a larger leaf when no split is cheaper, up to 32 triangles.
+            EXPECT_LE(n.count(), std::uint32_t(sah ? std::max(leaf_size, 32) : leaf_size)) << "leaf " << i;
             ASSERT_LE(n.index + n.count(), bvh.triangles().size());
             BBox tight;
             for (std::uint32_t k = n.index; k < n.index + n.count(); ++k) {
@@ -61,6 +63,7 @@ void check_structure(const Bvh& bvh, std::span<const Triangle> input, int leaf_s
         cost += box.surface_area() / root_area;
         ASSERT_LT(n.index + 1, nodes.size());
         EXPECT_GT(n.index, i) << "children must come after their parent";
+        EXPECT_EQ(n.index % 2, 0u) << "sibling pairs share a cache line";
         for (std::uint32_t c : {n.index, n.index + 1}) {
             EXPECT_TRUE(box.contains(box_of(nodes[c]))) << "child " << c << " outside parent " << i;
             walk(c, depth + 1);
@@ -72,7 +75,9 @@ void check_structure(const Bvh& bvh, std::span<const Triangle> input, int leaf_s
     walk(0, 0);
     for (std::size_t p = 0; p < input.size(); ++p)
         EXPECT_EQ(referenced[p], is_degenerate(input[p]) ? 0 : 1) << "triangle " << p;
-    EXPECT_EQ(s.nodes, nodes.size());
+    EXPECT_EQ(s.nodes, reached);
+    EXPECT_EQ(nodes.size(), reached + (nodes.size() > 1 ? 1 : 0)) << "only the pad slot is unreachable";
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(nodes.data()) % 64, 0u);
     EXPECT_EQ(s.leaves, leaves);
     EXPECT_EQ(s.nodes, 2 * leaves - 1) << "a binary tree with no empty nodes";
     EXPECT_EQ(s.max_depth, max_depth);
@@ -80,7 +85,6 @@ void check_structure(const Bvh& bvh, std::span<const Triangle> input, int leaf_s
     EXPECT_LT(max_depth, 128u);
     EXPECT_EQ(s.bytes, nodes.size() * 32 + bvh.triangles().size() * (sizeof(Triangle) + 4));
     EXPECT_GT(s.build_ms, 0.0);
-    (void)sah;
 }
 
 const char* builders[] = {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};

@@ -82,8 +82,8 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
 /// arithmetic overflows or loses t to cancellation on huge triangles.
 /// Requires compiling without FMA contraction (-ffp-contract=off): an FMA makes the edge
 /// functions of a shared edge differ between its two triangles and lets rays leak through.
-inline bool intersect_watertight(const Ray& ray, const WatertightRay& w, const Triangle& tri,
-                                 float tmax, TriangleHit& hit) {
+[[gnu::always_inline]] inline bool intersect_watertight(const Ray& ray, const WatertightRay& w,
+                                                        const Triangle& tri, float tmax, TriangleHit& hit) {
     const Vec3 a = tri.p0 - ray.org, b = tri.p1 - ray.org, c = tri.p2 - ray.org;
     // Shear and scale the vertices into ray space.
     const float ax = a[w.kx] - w.sx * a[w.kz], ay = a[w.ky] - w.sy * a[w.kz];
@@ -130,8 +130,8 @@ inline bool intersect_watertight(const Ray& ray, const WatertightRay& w, const T
 
 /// Moller-Trumbore ray-triangle test, double-sided, with no epsilon on the determinant
 /// (slivers still hit). Not watertight: a ray through a shared edge may miss both triangles.
-inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri, float tmax,
-                                      TriangleHit& hit) {
+[[gnu::always_inline]] inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri,
+                                                             float tmax, TriangleHit& hit) {
     const Vec3 e1 = tri.p1 - tri.p0, e2 = tri.p2 - tri.p0;
     const Vec3 pvec = cross(ray.dir, e2);
     const float det = dot(e1, pvec);

@@ -25,6 +25,7 @@ FlatTree flatten(const BuildTree& tree) {
     flat.nodes.reserve(tree.nodes.size());
     flat.leaf_order.reserve(tree.prim_order.size());
     flat.nodes.push_back(make_node(tree.nodes[0].box));
+    if (!tree.nodes[0].leaf) flat.nodes.push_back(BvhNode{});  // pad: children pairs start at even slots
     struct Item {
         std::uint32_t build_index, flat_index;
     };
@@ -62,8 +63,8 @@ FlatTree flatten(const BuildTree& tree) {
     return flat;
 }
 
-void compute_tree_stats(const std::vector<BvhNode>& nodes, AccelStats& stats) {
-    stats.nodes = nodes.size();
+void compute_tree_stats(const BvhNodeArray& nodes, AccelStats& stats) {
+    stats.nodes = 0;
     stats.leaves = 0;
     stats.max_depth = 0;
     stats.sah_cost = 0.0;
@@ -78,6 +79,7 @@ void compute_tree_stats(const std::vector<BvhNode>& nodes, AccelStats& stats) {
         const Item item = stack.back();
         stack.pop_back();
         const BvhNode& n = nodes[item.index];
+        stats.nodes++;
         const double area = box_of(n).surface_area();
         const double rel = root_area > 0.0 ? area / root_area : 1.0;
         stats.max_depth = std::max<std::uint64_t>(stats.max_depth, item.depth);

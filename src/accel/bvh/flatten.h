@@ -5,19 +5,19 @@
 #include <vector>
 
 #include "boxwood/accel/accel.h"
-#include "boxwood/accel/bvh/bvh_node.h"
+#include "boxwood/accel/bvh/bvh.h"
 #include "builders/build_tree.h"
 
 namespace boxwood::bvh {
 
 struct FlatTree {
-    std::vector<BvhNode> nodes;
+    BvhNodeArray nodes;
     std::vector<std::uint32_t> leaf_order;  ///< leaf_order[i] = build-input index of slot i
 };
 
 FlatTree flatten(const BuildTree& tree);
 
-/// Fills nodes, leaves, max_depth and sah_cost (DESIGN.md s.3, costs fixed at 1) of `stats`.
-void compute_tree_stats(const std::vector<BvhNode>& nodes, AccelStats& stats);
+/// Fills nodes (reachable ones: the pad is not counted), leaves, max_depth and sah_cost (DESIGN.md s.3, costs fixed at 1) of `stats`.
+void compute_tree_stats(const BvhNodeArray& nodes, AccelStats& stats);
 
 }  // namespace boxwood::bvh

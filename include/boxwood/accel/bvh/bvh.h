@@ -6,8 +6,13 @@
 
 #include "boxwood/accel/accel.h"
 #include "boxwood/accel/bvh/bvh_node.h"
+#include "boxwood/core/aligned_allocator.h"
 
 namespace boxwood {
+
+/// Node array: 64-byte aligned, and with sibling pairs starting at even indices (slot 1 is an
+/// unused pad), so both children of a node share one cache line.
+using BvhNodeArray = std::vector<BvhNode, AlignedAllocator<BvhNode, 64>>;
 
 class Bvh final : public Accel {
 public:
@@ -21,9 +26,10 @@ public:
     }
     AccelStats stats() const override { return stats_; }
 
-    /// The flattened tree (root at index 0) and the triangles in leaf order, for inspection
-    /// and structure checks. prim_ids()[i] is the primitive id of triangles()[i].
-    const std::vector<BvhNode>& nodes() const { return nodes_; }
+    /// The flattened tree (root at index 0, index 1 a pad when the tree has children) and the
+    /// triangles in leaf order, for inspection and structure checks. prim_ids()[i] is the
+    /// primitive id of triangles()[i].
+    const BvhNodeArray& nodes() const { return nodes_; }
     const std::vector<Triangle>& triangles() const { return triangles_; }
     const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
 
@@ -32,7 +38,7 @@ public:
     using CountedFn = Hit (*)(const Bvh&, const Ray&, TraversalCounters&);
 
 private:
-    std::vector<BvhNode> nodes_;
+    BvhNodeArray nodes_;
     std::vector<Triangle> triangles_;
     std::vector<std::uint32_t> prim_ids_;
     AccelStats stats_;

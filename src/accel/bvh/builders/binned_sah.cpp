@@ -2,52 +2,92 @@
 // centroids are binned along each axis of the node's centroid bounds and only the bin
 // boundaries are evaluated. Large nodes bin in parallel and both children build as parallel
 // tasks (oneTBB); results do not depend on scheduling because every node owns its range of
-// prim_order and the tree is later flattened from the root.
+// the primitive array and the tree is later flattened from the root.
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
+#include "boxwood/core/simd/float4.h"
 #include "builders/build_tree.h"
 
 namespace boxwood::bvh {
 
 namespace {
 
-constexpr int max_bins = 256;
-constexpr std::uint32_t parallel_task_threshold = 4096;   // spawn child tasks above this
+using simd::Float4;
+
+constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
+constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
 
-struct Bin {
-    BBox box;
-    std::uint32_t count = 0;
+/// A primitive's box, centroid and index in one 48-byte record, so binning and partitioning
+/// stream through one contiguous array (the layout Embree's builders use).
+struct PrimRef {
+    Float4 lo;        ///< box min (lane 3 unused)
+    Float4 hi;        ///< box max
+    Float4 centroid;  ///< lane 3 holds nothing
+    std::uint32_t index;
 };
 
-/// Per-axis bins of one node, merged across threads for large nodes.
+/// Box as two SIMD lanes; the empty box is (+inf, -inf).
+struct Box4 {
+    Float4 lo{std::numeric_limits<float>::infinity()};
+    Float4 hi{-std::numeric_limits<float>::infinity()};
+    void extend(Float4 l, Float4 h) { lo = min(lo, l), hi = max(hi, h); }
+    template <typename B>
+    void extend(const B& b) { extend(b.lo, b.hi); }
+    BBox to_bbox() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
+};
+
+/// A bin's box without default initialisation (reset() sets the bins in use).
+struct RawBox4 {
+    Float4 lo, hi;
+    RawBox4& operator=(const Box4& b) { lo = b.lo, hi = b.hi; return *this; }
+    void extend(Float4 l, Float4 h) { lo = min(lo, l), hi = max(hi, h); }
+    void extend(const RawBox4& b) { extend(b.lo, b.hi); }
+};
+
+/// Per-axis bins of one node: 3 x bins boxes and counts. Only `bins` of each row are reset
+/// and used, so a node with few bins costs little.
 struct Binning {
     int bins = 0;
-    Bin bin[3][max_bins];
+    RawBox4 box[3][max_bins];
+    std::uint32_t count[3][max_bins];
+    void reset(int bin_count) {
+        bins = bin_count;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < bins; ++b) box[a][b] = Box4{}, count[a][b] = 0;
+    }
     void merge(const Binning& other) {
         for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < bins; ++b) {
-                bin[a][b].box.extend(other.bin[a][b].box);
-                bin[a][b].count += other.bin[a][b].count;
-            }
+            for (int b = 0; b < bins; ++b) box[a][b].extend(other.box[a][b]), count[a][b] += other.count[a][b];
     }
 };
 
-/// Maps a centroid coordinate to a bin: floor((c - lo) * bins / extent), clamped.
+/// Maps centroids to bins: floor((c - lo) * scale) clamped to [0, bins-1], all axes at once.
 struct BinMapping {
-    BBox centroid_box;
-    float scale[3];
+    Float4 lo;
+    Float4 scale;  ///< bins / extent per axis (slightly less), 0 where the extent is 0
     int bins;
-    int operator()(const Vec3& c, int axis) const {
-        const int b = int((c[axis] - centroid_box.lo[axis]) * scale[axis]);
-        return std::clamp(b, 0, bins - 1);
+    void map(Float4 c, int out[3]) const { simd::to_clamped_int3((c - lo) * scale, 0, bins - 1, out); }
+    int map(Float4 c, int axis) const {
+        int b[3];
+        map(c, b);
+        return b[axis];
     }
+};
+
+/// The best split found for a node: axis -1 when no bin boundary separates its primitives.
+struct Split {
+    int axis = -1;
+    int bin = 0;
+    double cost = std::numeric_limits<double>::infinity();
 };
 
 class BinnedBuilder {
@@ -57,26 +97,32 @@ public:
     void build() {
         const std::size_t n = in_.boxes.size();
         tree_.prim_order.resize(n);
-        for (std::size_t i = 0; i < n; ++i) tree_.prim_order[i] = std::uint32_t(i);
         if (n == 0) return;
+        refs_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const BBox& b = in_.boxes[i];
+            const Vec3& c = in_.centroids[i];
+            refs_[i] = {Float4(b.lo.x, b.lo.y, b.lo.z, 0), Float4(b.hi.x, b.hi.y, b.hi.z, 0),
+                        Float4(c.x, c.y, c.z, 0), std::uint32_t(i)};
+        }
         tree_.nodes.resize(2 * n - 1);  // a full binary tree over n leaves has at most 2n-1 nodes
         next_node_.store(1);
         build_node(0, 0, std::uint32_t(n), 0);
         tree_.nodes.resize(next_node_.load());
+        for (std::size_t i = 0; i < n; ++i) tree_.prim_order[i] = refs_[i].index;
     }
 
 private:
-    /// Bounds of the primitive boxes and of their centroids over prim_order[begin, end).
-    std::pair<BBox, BBox> bounds(std::uint32_t begin, std::uint32_t end) const {
-        auto body = [&](const tbb::blocked_range<std::uint32_t>& r, std::pair<BBox, BBox> acc) {
+    /// Bounds of the primitive boxes and of their centroids over refs_[begin, end).
+    std::pair<Box4, Box4> bounds(std::uint32_t begin, std::uint32_t end) const {
+        auto body = [&](const tbb::blocked_range<std::uint32_t>& r, std::pair<Box4, Box4> acc) {
             for (std::uint32_t i = r.begin(); i != r.end(); ++i) {
-                const std::uint32_t p = tree_.prim_order[i];
-                acc.first.extend(in_.boxes[p]);
-                acc.second.extend(in_.centroids[p]);
+                acc.first.extend(refs_[i].lo, refs_[i].hi);
+                acc.second.extend(refs_[i].centroid, refs_[i].centroid);
             }
             return acc;
         };
-        auto join = [](std::pair<BBox, BBox> a, const std::pair<BBox, BBox>& b) {
+        auto join = [](std::pair<Box4, Box4> a, const std::pair<Box4, Box4>& b) {
             a.first.extend(b.first);
             a.second.extend(b.second);
             return a;
@@ -84,21 +130,21 @@ private:
         if (end - begin < parallel_binning_threshold)
             return body(tbb::blocked_range<std::uint32_t>(begin, end), {});
         return tbb::parallel_reduce(tbb::blocked_range<std::uint32_t>(begin, end, 1u << 14),
-                                    std::pair<BBox, BBox>{}, body, join);
+                                    std::pair<Box4, Box4>{}, body, join);
     }
 
     void fill_bins(Binning& binning, const BinMapping& map, std::uint32_t begin, std::uint32_t end) const {
         auto body = [&](const tbb::blocked_range<std::uint32_t>& r, Binning& acc) {
             for (std::uint32_t i = r.begin(); i != r.end(); ++i) {
-                const std::uint32_t p = tree_.prim_order[i];
+                const PrimRef& ref = refs_[i];
+                int b[3];
+                map.map(ref.centroid, b);
                 for (int a = 0; a < 3; ++a) {
-                    Bin& bin = acc.bin[a][map(in_.centroids[p], a)];
-                    bin.box.extend(in_.boxes[p]);
-                    bin.count++;
+                    acc.box[a][b[a]].extend(ref.lo, ref.hi);
+                    acc.count[a][b[a]]++;
                 }
             }
         };
-        binning.bins = map.bins;
         if (end - begin < parallel_binning_threshold) {
             body(tbb::blocked_range<std::uint32_t>(begin, end), binning);
             return;
@@ -107,13 +153,55 @@ private:
             const decltype(body)& fn;
             int bins;
             std::unique_ptr<Binning> acc = std::make_unique<Binning>();
-            Reducer(const decltype(body)& f, int b) : fn(f), bins(b) { acc->bins = b; }
-            Reducer(Reducer& other, tbb::split) : fn(other.fn), bins(other.bins) { acc->bins = bins; }
+            Reducer(const decltype(body)& f, int b) : fn(f), bins(b) { acc->reset(b); }
+            Reducer(Reducer& other, tbb::split) : fn(other.fn), bins(other.bins) { acc->reset(bins); }
             void operator()(const tbb::blocked_range<std::uint32_t>& r) { fn(r, *acc); }
             void join(const Reducer& other) { acc->merge(*other.acc); }
-        } reducer(body, map.bins);
+        } reducer(body, binning.bins);
         tbb::parallel_reduce(tbb::blocked_range<std::uint32_t>(begin, end, 1u << 14), reducer);
         binning.merge(*reducer.acc);
+    }
+
+    /// Bins the node's centroids and sweeps the bin boundaries of all three axes. Not inlined:
+    /// its bins live on this frame only, which is gone before the builder recurses.
+    [[gnu::noinline]] Split find_split(const BinMapping& map, std::uint32_t begin, std::uint32_t end,
+                                       const Box4& box) const {
+        Binning binning;
+        binning.reset(map.bins);
+        fill_bins(binning, map, begin, end);
+        Split best;
+        float best_weighted = std::numeric_limits<float>::infinity();  // A_L N_L + A_R N_R (half areas)
+        float right_area[max_bins];
+        for (int a = 0; a < 3; ++a) {
+            if (map.scale[a] == 0.0f) continue;  // all centroids share this coordinate
+            Box4 suffix;
+            for (int b = map.bins - 1; b > 0; --b) {
+                suffix.extend(binning.box[a][b]);
+                right_area[b] = simd::half_area(suffix.lo, suffix.hi);
+            }
+            Box4 prefix;
+            std::uint32_t left_count = 0;
+            const std::uint32_t total = end - begin;
+            for (int b = 1; b < map.bins; ++b) {  // split between bin b-1 and bin b
+                prefix.extend(binning.box[a][b - 1]);
+                left_count += binning.count[a][b - 1];
+                if (left_count == 0 || left_count == total) continue;
+                const float weighted = simd::half_area(prefix.lo, prefix.hi) * float(left_count) +
+                                       right_area[b] * float(total - left_count);
+                if (weighted < best_weighted) {
+                    best_weighted = weighted;
+                    best.axis = a;
+                    best.bin = b;
+                }
+            }
+        }
+        if (best.axis >= 0) {
+            const double node_half_area = simd::half_area(box.lo, box.hi);
+            best.cost = node_half_area > 0.0
+                            ? in_.traversal_cost + in_.intersection_cost * best_weighted / node_half_area
+                            : in_.traversal_cost + in_.intersection_cost * 0.5 * double(end - begin);
+        }
+        return best;
     }
 
     void make_leaf(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end) {
@@ -123,96 +211,108 @@ private:
         node.count = end - begin;
     }
 
+    /// Partitions refs_[begin, end) by `goes_left`, returning the first right index and the
+    /// box and centroid bounds of both sides (so children need no bounds pass of their own).
+    template <typename Pred>
+    std::uint32_t partition_with_bounds(std::uint32_t begin, std::uint32_t end, Pred goes_left, Box4 box[2],
+                                        Box4 centroids[2]) {
+        PrimRef* refs = refs_.data();
+        std::uint32_t i = begin, j = end;
+        for (;;) {
+            while (i < j && goes_left(refs[i])) {
+                box[0].extend(refs[i].lo, refs[i].hi);
+                centroids[0].extend(refs[i].centroid, refs[i].centroid);
+                ++i;
+            }
+            while (i < j && !goes_left(refs[j - 1])) {
+                --j;
+                box[1].extend(refs[j].lo, refs[j].hi);
+                centroids[1].extend(refs[j].centroid, refs[j].centroid);
+            }
+            if (i >= j) return i;
+            std::swap(refs[i], refs[j - 1]);
+        }
+    }
+
     void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth) {
         const auto [box, centroid_box] = bounds(begin, end);
-        tree_.nodes[node_index].box = box;
-        const std::uint32_t count = end - begin;
-        if (count <= 1) return make_leaf(node_index, begin, end);
+        build_node(node_index, begin, end, depth, box, centroid_box);
+    }
 
-        // Find the best bin boundary over the three axes.
-        int best_axis = -1, best_bin = 0;
-        double best_cost = std::numeric_limits<double>::infinity();
-        BinMapping map{centroid_box, {0, 0, 0}, in_.bins};
+    void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth, const Box4 box,
+                    const Box4 centroid_box) {
+        tree_.nodes[node_index].box = box.to_bbox();
+        const std::uint32_t count = end - begin;
+        // A leaf when the node holds at most leaf_size triangles...
+        if (count <= std::uint32_t(std::max(1, in_.leaf_size))) return make_leaf(node_index, begin, end);
+
+        // Find the best bin boundary over the three axes. Small nodes use fewer bins: with a
+        // handful of centroids most of 32 bins would be empty, and the sweep would dominate.
+        const int bins = std::min(in_.bins, std::max(4, int(count)));
+        Split best;
+        BinMapping map{centroid_box.lo, Float4(0.0f), bins};
         if (depth < sah_depth_limit) {
+            float scale[4] = {0, 0, 0, 0};
             for (int a = 0; a < 3; ++a) {
                 const float extent = centroid_box.hi[a] - centroid_box.lo[a];
-                // Scale slightly below bins/extent so the maximum centroid lands in the last bin.
-                map.scale[a] = extent > 0.0f ? float(in_.bins) * (1.0f - 1e-6f) / extent : 0.0f;
+                // Slightly below bins/extent so the maximum centroid lands in the last bin.
+                scale[a] = extent > 0.0f ? float(bins) * (1.0f - 1e-6f) / extent : 0.0f;
             }
-            auto binning = std::make_unique<Binning>();
-            fill_bins(*binning, map, begin, end);
-            const double node_area = box.surface_area();
-            double right_area[max_bins];
-            std::uint32_t right_count[max_bins];
-            for (int a = 0; a < 3; ++a) {
-                if (map.scale[a] == 0.0f) continue;  // all centroids share this coordinate
-                const Bin* bins = binning->bin[a];
-                BBox suffix;
-                std::uint32_t suffix_count = 0;
-                for (int b = in_.bins - 1; b > 0; --b) {
-                    suffix.extend(bins[b].box);
-                    suffix_count += bins[b].count;
-                    right_area[b] = suffix.surface_area();
-                    right_count[b] = suffix_count;
-                }
-                BBox prefix;
-                std::uint32_t prefix_count = 0;
-                for (int b = 1; b < in_.bins; ++b) {  // split between bin b-1 and bin b
-                    prefix.extend(bins[b - 1].box);
-                    prefix_count += bins[b - 1].count;
-                    if (prefix_count == 0 || right_count[b] == 0) continue;
-                    const double cost = split_cost(in_, node_area, prefix.surface_area(), prefix_count,
-                                                   right_area[b], right_count[b]);
-                    if (cost < best_cost) {
-                        best_cost = cost;
-                        best_axis = a;
-                        best_bin = b;
-                    }
-                }
-            }
+            map.scale = Float4::load(scale);
+            best = find_split(map, begin, end, box);
         }
+        // ...or when no split beats the leaf's cost (up to sah_max_leaf_size triangles).
         const double leaf_cost = in_.intersection_cost * double(count);
-        if (count <= std::uint32_t(in_.leaf_size) && (best_axis < 0 || leaf_cost <= best_cost))
+        if (count <= std::uint32_t(sah_max_leaf_size) && best.axis >= 0 && leaf_cost <= best.cost)
             return make_leaf(node_index, begin, end);
 
         std::uint32_t mid;
         int axis;
-        auto* order = tree_.prim_order.data();
-        if (best_axis >= 0) {
-            axis = best_axis;
-            mid = std::uint32_t(std::partition(order + begin, order + end,
-                                               [&](std::uint32_t p) {
-                                                   return map(in_.centroids[p], axis) < best_bin;
-                                               }) -
-                                order);
+        Box4 child_box[2], child_centroids[2];
+        bool bounds_known = false;
+        PrimRef* refs = refs_.data();
+        if (best.axis >= 0) {
+            axis = best.axis;
+            const int split_bin = best.bin;
+            mid = partition_with_bounds(
+                begin, end, [&](const PrimRef& r) { return map.map(r.centroid, axis) < split_bin; }, child_box,
+                child_centroids);
+            bounds_known = true;
         } else {
             // No usable bin boundary (identical centroids, or past the depth limit): split the
             // range at the median index along the longest centroid axis, which always progresses.
-            axis = centroid_box.largest_axis();
+            axis = centroid_box.to_bbox().largest_axis();
             mid = begin + count / 2;
-            std::nth_element(order + begin, order + mid, order + end, [&](std::uint32_t a, std::uint32_t b) {
-                const float ca = in_.centroids[a][axis], cb = in_.centroids[b][axis];
-                return ca < cb || (ca == cb && a < b);
+            std::nth_element(refs + begin, refs + mid, refs + end, [&](const PrimRef& a, const PrimRef& b) {
+                const float ca = a.centroid[axis], cb = b.centroid[axis];
+                return ca < cb || (ca == cb && a.index < b.index);
             });
         }
-
         const std::uint32_t left = next_node_.fetch_add(2);
         BuildNode& node = tree_.nodes[node_index];
         node.leaf = false;
         node.axis = std::uint8_t(axis);
         node.left = left;
         node.right = left + 1;
+        auto build_left = [&] {
+            if (bounds_known) build_node(left, begin, mid, depth + 1, child_box[0], child_centroids[0]);
+            else build_node(left, begin, mid, depth + 1);
+        };
+        auto build_right = [&] {
+            if (bounds_known) build_node(left + 1, mid, end, depth + 1, child_box[1], child_centroids[1]);
+            else build_node(left + 1, mid, end, depth + 1);
+        };
         if (count >= parallel_task_threshold) {
-            tbb::parallel_invoke([&] { build_node(left, begin, mid, depth + 1); },
-                                 [&] { build_node(left + 1, mid, end, depth + 1); });
+            tbb::parallel_invoke(build_left, build_right);
         } else {
-            build_node(left, begin, mid, depth + 1);
-            build_node(left + 1, mid, end, depth + 1);
+            build_left();
+            build_right();
         }
     }
 
     const BuildInput& in_;
     BuildTree& tree_;
+    std::vector<PrimRef> refs_;  ///< partitioned in place; a node owns refs_[begin, end)
     std::atomic<std::uint32_t> next_node_{0};
 };
 

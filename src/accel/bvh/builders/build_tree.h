@@ -44,6 +44,9 @@ struct BuildInput {
 /// Past this depth SAH builders split at the median index, so any tree stays under
 /// max_tree_depth levels (the traversal stack size) whatever the input.
 inline constexpr int sah_depth_limit = 96;
+/// SAH builders make a leaf of a node larger than leaf_size only when no split beats the
+/// leaf's cost, and never of more than this many triangles.
+inline constexpr int sah_max_leaf_size = 32;
 inline constexpr int max_tree_depth = 128;
 
 enum class MedianAxis { alternate, longest };
@@ -51,7 +54,9 @@ enum class MedianAxis { alternate, longest };
 /// Median split: axis = depth % 3 (alternate) or the node box's longest axis (longest);
 /// nth_element at the middle index; split while a node holds more than leaf_size.
 BuildTree build_median_split(const BuildInput& input, MedianAxis axis_rule);
-/// Full-sweep SAH over centroids presorted on all three axes: O(n log n).
+/// Full-sweep SAH over centroids presorted on all three axes: O(n log n). Both SAH builders
+/// make a leaf when a node holds at most leaf_size triangles, or when no split beats the
+/// leaf's cost (Ci * N against Ct + Ci * (A_L N_L + A_R N_R) / A).
 BuildTree build_sweep_sah(const BuildInput& input);
 /// Binned SAH on the centroid bounds; large nodes are binned and split in parallel (oneTBB).
 BuildTree build_binned_sah(const BuildInput& input);

@@ -48,7 +48,8 @@ BuildTree build_sweep_sah(const BuildInput& in) {
             node.first = task.begin;
             node.count = count;
         };
-        if (count <= 1) {
+        // A leaf when the node holds at most leaf_size triangles...
+        if (count <= std::uint32_t(std::max(1, in.leaf_size))) {
             make_leaf();
             continue;
         }
@@ -78,15 +79,12 @@ BuildTree build_sweep_sah(const BuildInput& in) {
                     }
                 }
             }
+            // ...or when no split beats the leaf's cost (up to sah_max_leaf_size triangles).
             const double leaf_cost = in.intersection_cost * double(count);
-            // A leaf when it is small enough and no split beats it.
-            if (count <= std::uint32_t(in.leaf_size) && leaf_cost <= best_cost) {
+            if (count <= std::uint32_t(sah_max_leaf_size) && leaf_cost <= best_cost) {
                 make_leaf();
                 continue;
             }
-        } else if (count <= std::uint32_t(in.leaf_size)) {
-            make_leaf();
-            continue;
         }
 
         // Stable partition of the other two lists by membership in the left half.

@@ -1,7 +1,10 @@
 #pragma once
 /// \file ray_box.h
 /// The slab test with per-ray precomputation, robust for axis-parallel and -0.0 directions.
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "boxwood/accel/bvh/bvh_node.h"
 #include "boxwood/core/ray.h"
@@ -18,6 +21,9 @@ struct RayBoxPrecomp {
     float org[3];
     float inv_dir[3];
     std::uint32_t negative[3];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
+    // Byte offsets of the near and far plane of each axis inside a BvhNode (lo[] or hi[]),
+    // so the slab test loads the right plane directly instead of selecting per node.
+    std::uint32_t near_offset[3], far_offset[3];
 
     explicit RayBoxPrecomp(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
@@ -25,24 +31,37 @@ struct RayBoxPrecomp {
             inv_dir[a] = 1.0f / ray.dir[a];  // +-inf for a zero component: IEEE, no fast-math
             // The sign bit of the reciprocal, not d >= 0: -0.0 must select the far plane first.
             negative[a] = std::signbit(inv_dir[a]) ? 1u : 0u;
+            const std::uint32_t lo = std::uint32_t(offsetof(BvhNode, lo) + 4 * a);
+            const std::uint32_t hi = std::uint32_t(offsetof(BvhNode, hi) + 4 * a);
+            near_offset[a] = negative[a] ? hi : lo;
+            far_offset[a] = negative[a] ? lo : hi;
         }
     }
 };
 
+/// Loads the float at a byte offset inside a node (memcpy: well-defined, compiles to one load).
+[[gnu::always_inline]] inline float node_plane(const BvhNode& node, std::uint32_t offset) {
+    float f;
+    std::memcpy(&f, reinterpret_cast<const char*>(&node) + offset, sizeof f);
+    return f;
+}
+
 /// Slab test of a node's box against [tmin, tmax]. On a hit, t_entry is the entry distance
 /// (>= tmin). A NaN from 0 * inf (origin on a slab plane of an axis-parallel ray) is ignored by
 /// the comparisons, so it counts as inside that slab and can never turn a hit into a miss.
-inline bool intersect_box(const BvhNode& node, const RayBoxPrecomp& r, float tmin, float tmax,
-                          float& t_entry) {
-    float t0 = tmin, t1 = tmax;
+/// The exit is scaled once after the minimum: for a positive factor min(a, b) * s equals
+/// min(a * s, b * s), and a NaN exit stays ignored.
+[[gnu::always_inline]] inline bool intersect_box(const BvhNode& node, const RayBoxPrecomp& r, float tmin,
+                                                 float tmax, float& t_entry) {
+    float t0 = tmin, t1 = infinity;
     for (int a = 0; a < 3; ++a) {
-        const float near_plane = r.negative[a] ? node.hi[a] : node.lo[a];
-        const float far_plane = r.negative[a] ? node.lo[a] : node.hi[a];
-        const float t_near = (near_plane - r.org[a]) * r.inv_dir[a];
-        const float t_far = (far_plane - r.org[a]) * r.inv_dir[a] * slab_exit_scale;
+        const float t_near = (node_plane(node, r.near_offset[a]) - r.org[a]) * r.inv_dir[a];
+        const float t_far = (node_plane(node, r.far_offset[a]) - r.org[a]) * r.inv_dir[a];
         t0 = t_near > t0 ? t_near : t0;
         t1 = t_far < t1 ? t_far : t1;
     }
+    t1 *= slab_exit_scale;
+    t1 = tmax < t1 ? tmax : t1;
     t_entry = t0;
     return t0 <= t1;
 }

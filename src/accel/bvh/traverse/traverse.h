@@ -39,35 +39,51 @@ struct ClosestHitState {
     explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), tester(r), best_t(r.tmax) {}
 };
 
-/// Tests a leaf's triangles; returns true on the first hit when AnyHit.
-template <TriangleTest Test, bool AnyHit, bool Count>
-inline bool intersect_leaf(const Bvh& bvh, const BvhNode& leaf, ClosestHitState<Test>& s,
-                           TraversalCounters* counters) {
-    const Triangle* tris = bvh.triangles().data();
-    const std::uint32_t end = leaf.index + leaf.count();
-    if constexpr (Count) counters->triangles_tested += leaf.count();
-    for (std::uint32_t i = leaf.index; i < end; ++i) {
+/// Tests triangles [first, first + count) of the leaf order against the ray, updating the
+/// closest hit (best_t, hit); with AnyHit returns true at the first hit.
+template <TriangleTest Test, bool AnyHit>
+[[gnu::always_inline]] inline bool intersect_triangles(const Triangle* tris, const std::uint32_t* prim_ids,
+                                                       std::uint32_t first, std::uint32_t count,
+                                                       const Ray& ray, const TriangleTester<Test>& tester,
+                                                       float& best_t, Hit& hit) {
+    for (std::uint32_t i = first; i < first + count; ++i) {
         TriangleHit h;
-        if (s.tester(s.ray, tris[i], s.best_t, h)) {
+        if (tester(ray, tris[i], best_t, h)) {
             if constexpr (AnyHit) return true;
-            // Strict: on exact ties keep the lower primitive id, as brute force does.
-            const std::uint32_t prim = bvh.prim_ids()[i];
-            if (h.t < s.best_t || (h.t == s.best_t && prim < s.hit.prim)) {
-                s.best_t = h.t;
-                s.hit = {h.t, prim, h.u, h.v};
+            // On exact ties keep the lower primitive id, as brute force does.
+            const std::uint32_t prim = prim_ids[i];
+            if (h.t < best_t || prim < hit.prim) {
+                best_t = h.t;
+                hit = {h.t, prim, h.u, h.v};
             }
         }
     }
     return false;
 }
 
+template <TriangleTest Test, bool AnyHit, bool Count>
+inline bool intersect_leaf(const Bvh& bvh, const BvhNode& leaf, ClosestHitState<Test>& s,
+                           TraversalCounters* counters) {
+    if constexpr (Count) counters->triangles_tested += leaf.count();
+    return intersect_triangles<Test, AnyHit>(bvh.triangles().data(), bvh.prim_ids().data(), leaf.index,
+                                             leaf.count(), s.ray, s.tester, s.best_t, s.hit);
+}
+
 /// The fast kernel. Returns true (AnyHit) on the first hit; fills s.hit (closest hit).
+/// Hot state (closest t, hit, counters) lives in locals so it stays in registers.
 template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
 bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCounters* counters) {
-    const std::vector<BvhNode>& nodes = bvh.nodes();
-    if (nodes.empty()) return false;
+    const BvhNode* nodes = bvh.nodes().data();
+    if (bvh.nodes().empty()) return false;
+    const Triangle* tris = bvh.triangles().data();
+    const std::uint32_t* prim_ids = bvh.prim_ids().data();
+    const RayBoxPrecomp& r = s.box_ray;
+    const float tmin = s.ray.tmin;
+    float best_t = s.best_t;
+    Hit hit = s.hit;
+    std::uint64_t visited = 0, tested = 0;
     float t_root;
-    if (!intersect_box(nodes[0], s.box_ray, s.ray.tmin, s.best_t, t_root)) return false;
+    if (!intersect_box(nodes[0], r, tmin, best_t, t_root)) return false;
 
     struct Entry {
         std::uint32_t node;
@@ -76,17 +92,18 @@ bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
     Entry stack[max_tree_depth + 1];  // one pushed sibling per level at most
     int top = 0;
     std::uint32_t current = 0;
+    bool found = false;
     for (;;) {
         const BvhNode& node = nodes[current];
-        if constexpr (Count) counters->nodes_visited++;
+        if constexpr (Count) visited++;
         if (!node.is_leaf()) {
             // Test both children; descend into the nearer (by policy), push the other.
             const std::uint32_t a = node.index, b = node.index + 1;
             float ta, tb;
-            const bool hit_a = intersect_box(nodes[a], s.box_ray, s.ray.tmin, s.best_t, ta);
-            const bool hit_b = intersect_box(nodes[b], s.box_ray, s.ray.tmin, s.best_t, tb);
+            const bool hit_a = intersect_box(nodes[a], r, tmin, best_t, ta);
+            const bool hit_b = intersect_box(nodes[b], r, tmin, best_t, tb);
             if (hit_a && hit_b) {
-                const bool a_first = first_child_first<Order>(node, s.box_ray, ta, tb);
+                const bool a_first = first_child_first<Order>(node, r, ta, tb);
                 current = a_first ? a : b;
                 stack[top++] = a_first ? Entry{b, tb} : Entry{a, ta};
                 BOXWOOD_DCHECK(top <= max_tree_depth);
@@ -96,19 +113,26 @@ bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
                 current = hit_a ? a : b;
                 continue;
             }
-        } else if (intersect_leaf<Test, AnyHit, Count>(bvh, node, s, counters)) {
-            return true;
-        }
-        // Pop, skipping nodes that start beyond the closest hit found since they were pushed.
-        for (;;) {
-            if (top == 0) return false;
-            const Entry e = stack[--top];
-            if (e.t_entry <= s.best_t) {
-                current = e.node;
+        } else {
+            if constexpr (Count) tested += node.count();
+            if (intersect_triangles<Test, AnyHit>(tris, prim_ids, node.index, node.count(), s.ray, s.tester,
+                                                  best_t, hit)) {
+                found = true;
                 break;
             }
         }
+        // Pop, skipping nodes that start beyond the closest hit found since they were pushed.
+        while (top > 0 && stack[top - 1].t_entry > best_t) --top;
+        if (top == 0) break;
+        current = stack[--top].node;
     }
+    s.best_t = best_t;
+    s.hit = hit;
+    if constexpr (Count) {
+        counters->nodes_visited += visited;
+        counters->triangles_tested += tested;
+    }
+    return found;
 }
 
 /// The textbook recursive kernel: visit(node) tests the node's box, then its triangles or

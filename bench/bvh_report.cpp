@@ -1,0 +1,162 @@
+// bvh_report: measures every BVH builder x traversal order x kernel on one scene, single
+// thread: build ms and SAH cost per builder; Mrays/s on primary rays (one per pixel centre)
+// and diffuse rays (one cosine-weighted bounce from each primary hit about the geometric
+// normal facing the ray). Hits are checked against brute force on a sample before timing.
+//   bvh_report SCENE EYE_X,Y,Z TARGET_X,Y,Z FOV_DEG [WIDTH HEIGHT] [--reps N] [--fast]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/io/import.h"
+
+using namespace boxwood;
+
+namespace {
+
+Vec3 parse_vec(const char* s) {
+    Vec3 v;
+    if (std::sscanf(s, "%f,%f,%f", &v.x, &v.y, &v.z) != 3) {
+        std::fprintf(stderr, "bvh_report: expected X,Y,Z, got '%s'\n", s);
+        std::exit(2);
+    }
+    return v;
+}
+
+std::vector<Ray> primary_rays(Vec3 eye, Vec3 target, float fov_deg, int w, int h) {
+    const Vec3 forward = normalize(target - eye);
+    const Vec3 right = normalize(cross(forward, {0, 1, 0}));
+    const Vec3 up = cross(right, forward);
+    const float tan_half = std::tan(fov_deg * 3.14159265f / 360.0f);
+    std::vector<Ray> rays;
+    rays.reserve(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float sx = (2.0f * (x + 0.5f) / w - 1.0f) * tan_half * float(w) / float(h);
+            const float sy = (1.0f - 2.0f * (y + 0.5f) / h) * tan_half;
+            rays.push_back({eye, 0.0f, normalize(forward + right * sx + up * sy), infinity});
+        }
+    return rays;
+}
+
+std::vector<Ray> diffuse_rays(const std::vector<Triangle>& tris, const std::vector<Ray>& primary,
+                              const std::vector<Hit>& hits, float tmin) {
+    std::mt19937 rng(12345);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<Ray> rays;
+    for (std::size_t i = 0; i < primary.size(); ++i) {
+        if (!hits[i].is_hit()) continue;
+        const Triangle& t = tris[hits[i].prim];
+        Vec3 n = normalize(cross(t.p1 - t.p0, t.p2 - t.p0));
+        if (dot(n, primary[i].dir) > 0) n = -n;
+        // Cosine-weighted direction about n (Malley: a uniform disk point lifted to the hemisphere).
+        const float r = std::sqrt(u(rng)), phi = 6.2831853f * u(rng);
+        const Vec3 a = std::fabs(n.x) > 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+        const Vec3 b1 = normalize(cross(a, n)), b2 = cross(n, b1);
+        const Vec3 d = b1 * (r * std::cos(phi)) + b2 * (r * std::sin(phi)) + n * std::sqrt(std::max(0.0f, 1 - r * r));
+        const Vec3 p = primary[i].org + primary[i].dir * hits[i].t;
+        rays.push_back({p, tmin, d, infinity});
+    }
+    return rays;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+/// Median Mrays/s of `reps` single-threaded passes (after one warm-up pass).
+double time_rays(const Accel& accel, const std::vector<Ray>& rays, int reps) {
+    std::vector<double> rates;
+    volatile std::uint32_t sink = 0;
+    for (int r = 0; r <= reps; ++r) {
+        auto start = std::chrono::steady_clock::now();
+        std::uint32_t acc = 0;
+        for (const Ray& ray : rays) acc += accel.intersect(ray).prim;
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        sink = sink + acc;
+        if (r > 0) rates.push_back(double(rays.size()) / s * 1e-6);
+    }
+    return median(rates);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 5) {
+        std::fprintf(stderr, "usage: bvh_report SCENE EYE TARGET FOV [WIDTH HEIGHT] [--reps N]\n");
+        return 2;
+    }
+    int w = 1024, h = 1024, reps = 5;
+    bool fast_only = false;  // --fast: only the iterative kernel with distance order
+    std::vector<std::string> rest(argv + 5, argv + argc);
+    for (std::size_t i = 0; i < rest.size(); ++i) {
+        if (rest[i] == "--reps" && i + 1 < rest.size()) reps = std::stoi(rest[++i]);
+        else if (rest[i] == "--fast") fast_only = true;
+        else if (i + 1 < rest.size()) { w = std::stoi(rest[i]); h = std::stoi(rest[++i]); }
+    }
+    try {
+        const Scene scene = load_scene(argv[1]);
+        const std::vector<Triangle> tris = scene.triangles();
+        const auto primary = primary_rays(parse_vec(argv[2]), parse_vec(argv[3]), std::stof(argv[4]), w, h);
+        BuildOptions base;
+        base.threads = 1;
+        auto reference = build_accel(tris, base);
+        std::vector<Hit> hits(primary.size());
+        reference->intersect_batch(primary, hits);
+        const float tmin = 1e-4f * length(scene.bounds().extent());
+        const auto diffuse = diffuse_rays(tris, primary, hits, tmin);
+        std::printf("scene %s: %zu triangles, %zu primary rays, %zu diffuse rays, 1 thread, median of %d\n",
+                    argv[1], tris.size(), primary.size(), diffuse.size(), reps);
+
+        // Brute-force check on a sample of both workloads before anything is timed.
+        BruteForce brute(tris, TriangleTest::watertight);
+        std::vector<Ray> sample;
+        for (std::size_t i = 0; i < primary.size(); i += primary.size() / 97 + 1) sample.push_back(primary[i]);
+        for (std::size_t i = 0; i < diffuse.size(); i += diffuse.size() / 97 + 1) sample.push_back(diffuse[i]);
+        std::vector<Hit> truth;
+        for (const Ray& r : sample) truth.push_back(brute.intersect(r));
+
+        std::printf("%-17s %-16s %-10s %9s %9s %9s %10s %10s %7s\n", "builder", "order", "kernel", "build_ms",
+                    "sah_cost", "nodes", "primary", "diffuse", "check");
+        for (const std::string& builder : bvh_builder_names())
+            for (TraversalOrder order : {TraversalOrder::distance, TraversalOrder::split_axis_sign,
+                                         TraversalOrder::centroid_axis})
+                for (TraversalKernel kernel : {TraversalKernel::iterative, TraversalKernel::recursive}) {
+                    if (fast_only && (order != TraversalOrder::distance || kernel != TraversalKernel::iterative))
+                        continue;
+                    BuildOptions o = base;
+                    o.builder = builder;
+                    o.order = order;
+                    o.kernel = kernel;
+                    std::vector<double> build_ms;
+                    std::unique_ptr<Accel> accel;
+                    for (int r = 0; r < (order == TraversalOrder::distance && kernel == TraversalKernel::iterative ? reps : 1); ++r) {
+                        accel = build_accel(tris, o);
+                        build_ms.push_back(accel->stats().build_ms);
+                    }
+                    std::size_t wrong = 0;
+                    for (std::size_t i = 0; i < sample.size(); ++i) {
+                        const Hit got = accel->intersect(sample[i]);
+                        wrong += got.prim != truth[i].prim &&
+                                 !(got.is_hit() && truth[i].is_hit() && std::fabs(got.t - truth[i].t) <= 1e-5f * truth[i].t);
+                    }
+                    const AccelStats s = accel->stats();
+                    const double p = time_rays(*accel, primary, reps), d = time_rays(*accel, diffuse, reps);
+                    std::printf("%-17s %-16s %-10s %9.1f %9.2f %9llu %10.2f %10.2f %7s\n", builder.c_str(),
+                                to_string(order).c_str(), to_string(kernel).c_str(), median(build_ms), s.sah_cost,
+                                (unsigned long long)s.nodes, p, d, wrong == 0 ? "ok" : "WRONG");
+                    std::fflush(stdout);
+                }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bvh_report: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,79 @@
+#pragma once
+/// \file float4.h
+/// A 4-wide float vector: SSE where the compiler targets it, plain scalar code otherwise.
+/// The one place (with its siblings in core/simd/) where intrinsics appear.
+#include <algorithm>
+#include <cstdint>
+
+#if defined(__SSE4_1__)
+#include <smmintrin.h>
+#define BOXWOOD_FLOAT4_SSE 1
+#endif
+
+namespace boxwood::simd {
+
+struct alignas(16) Float4 {
+#if BOXWOOD_FLOAT4_SSE
+    __m128 v;
+    Float4() = default;  // uninitialised, like the intrinsic type: arrays of them cost nothing
+    explicit Float4(__m128 x) : v(x) {}
+    explicit Float4(float s) : v(_mm_set1_ps(s)) {}
+    Float4(float x, float y, float z, float w) : v(_mm_setr_ps(x, y, z, w)) {}
+    static Float4 load(const float* p) { return Float4(_mm_loadu_ps(p)); }
+    void store(float* p) const { _mm_storeu_ps(p, v); }
+    float operator[](int i) const {
+        alignas(16) float f[4];
+        _mm_store_ps(f, v);
+        return f[i];
+    }
+#else
+    float v[4];
+    Float4() = default;
+    explicit Float4(float s) : v{s, s, s, s} {}
+    Float4(float x, float y, float z, float w) : v{x, y, z, w} {}
+    static Float4 load(const float* p) { return {p[0], p[1], p[2], p[3]}; }
+    void store(float* p) const { std::copy(v, v + 4, p); }
+    float operator[](int i) const { return v[i]; }
+#endif
+};
+
+#if BOXWOOD_FLOAT4_SSE
+inline Float4 operator+(Float4 a, Float4 b) { return Float4(_mm_add_ps(a.v, b.v)); }
+inline Float4 operator-(Float4 a, Float4 b) { return Float4(_mm_sub_ps(a.v, b.v)); }
+inline Float4 operator*(Float4 a, Float4 b) { return Float4(_mm_mul_ps(a.v, b.v)); }
+inline Float4 min(Float4 a, Float4 b) { return Float4(_mm_min_ps(a.v, b.v)); }
+inline Float4 max(Float4 a, Float4 b) { return Float4(_mm_max_ps(a.v, b.v)); }
+/// Truncates each lane to int, clamps to [lo, hi], and writes the first three lanes.
+inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
+    __m128i i = _mm_cvttps_epi32(a.v);
+    i = _mm_max_epi32(_mm_min_epi32(i, _mm_set1_epi32(hi)), _mm_set1_epi32(lo));
+    alignas(16) int tmp[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(tmp), i);
+    out[0] = tmp[0], out[1] = tmp[1], out[2] = tmp[2];
+}
+#else
+#define BOXWOOD_FLOAT4_LANEWISE(name, expr)                                           \
+    inline Float4 name(Float4 a, Float4 b) {                                          \
+        Float4 r;                                                                     \
+        for (int k = 0; k < 4; ++k) r.v[k] = expr;                                    \
+        return r;                                                                     \
+    }
+BOXWOOD_FLOAT4_LANEWISE(operator+, a.v[k] + b.v[k])
+BOXWOOD_FLOAT4_LANEWISE(operator-, a.v[k] - b.v[k])
+BOXWOOD_FLOAT4_LANEWISE(operator*, a.v[k] * b.v[k])
+BOXWOOD_FLOAT4_LANEWISE(min, b.v[k] < a.v[k] ? b.v[k] : a.v[k])
+BOXWOOD_FLOAT4_LANEWISE(max, b.v[k] > a.v[k] ? b.v[k] : a.v[k])
+#undef BOXWOOD_FLOAT4_LANEWISE
+inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
+    for (int k = 0; k < 3; ++k) out[k] = std::clamp(int(a.v[k]), lo, hi);
+}
+#endif
+
+/// Half the surface area of the box [lo, hi] (first three lanes): dx*dy + dy*dz + dz*dx.
+inline float half_area(Float4 lo, Float4 hi) {
+    const Float4 d = hi - lo;
+    const float dx = d[0], dy = d[1], dz = d[2];
+    return dx * dy + dy * dz + dz * dx;
+}
+
+}  // namespace boxwood::simd

@@ -1,0 +1,218 @@
+// Every bad scene input of the foundation issue (section 2) through `boxwood stats FILE --json`:
+// exit status 1, nothing on stdout, one line on stderr naming the file. The importer's wording
+// is its own: only the file name (and line number where one is known) are asserted.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_support.h"
+
+namespace boxwood::test {
+namespace {
+
+/// Runs `stats FILE --json` and checks the failure contract. Returns stderr for further checks.
+std::string expect_bad_scene(const std::string& path, const std::string& must_name) {
+    const CliResult r = run_cli("stats " + quoted(path) + " --json");
+    EXPECT_EQ(r.status, 1) << path << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << path << ": stdout must stay empty on failure\n" << r.out;
+    EXPECT_TRUE(is_one_line(r.err)) << path << ": stderr must be one line\n[" << r.err << "]";
+    EXPECT_NE(r.err.find(must_name), std::string::npos) << "message must name " << must_name << "\n" << r.err;
+    return r.err;
+}
+
+/// Writes `text` to DIR/name and returns the path.
+std::string scene_file(const std::string& dir, const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    write_file(path, text);
+    return path;
+}
+
+std::string garbage(std::size_t size, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::string bytes(size, '\0');
+    for (char& c : bytes) c = char(rng() & 0xFF);
+    return bytes;
+}
+
+std::string le_floats(std::initializer_list<float> values) {
+    std::string out;
+    for (float v : values) out.append(reinterpret_cast<const char*>(&v), 4);
+    return out;
+}
+
+std::string binary_ply_header(int vertices, int faces) {
+    return "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices) +
+           "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+           std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+}
+
+std::string binary_ply_face(std::int32_t a, std::int32_t b, std::int32_t c) {
+    std::string out(1, char(3));
+    for (std::int32_t i : {a, b, c}) out.append(reinterpret_cast<const char*>(&i), 4);
+    return out;
+}
+
+std::string ascii_ply(const std::string& vertex_lines, const std::string& face_lines, int vertices, int faces) {
+    return "ply\nformat ascii 1.0\nelement vertex " + std::to_string(vertices) +
+           "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(faces) +
+           "\nproperty list uchar int vertex_indices\nend_header\n" + vertex_lines + face_lines;
+}
+
+const std::string triangle_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+TEST(CliBadInput, MissingFile) {
+    const std::string dir = temp_dir("bad_missing");
+    for (const char* name : {"absent.obj", "absent.ply", "absent.glb", "absent.gltf"})
+        expect_bad_scene(dir + "/" + name, dir + "/" + name);
+}
+
+TEST(CliBadInput, DirectoryInsteadOfFile) {
+    const std::string dir = temp_dir("bad_directory");
+    std::filesystem::create_directories(dir + "/folder.obj");
+    expect_bad_scene(dir + "/folder.obj", "folder.obj");
+}
+
+TEST(CliBadInput, EmptyFiles) {
+    const std::string dir = temp_dir("bad_empty");
+    for (const char* name : {"empty.obj", "empty.ply", "empty.glb", "empty.gltf"})
+        expect_bad_scene(scene_file(dir, name, ""), name);
+}
+
+TEST(CliBadInput, TruncatedBinaryPly) {
+    const std::string dir = temp_dir("bad_truncated_ply");
+    const std::string vertices = le_floats({0, 0, 0, 1, 0, 0, 0, 1, 0});
+    // The intact file loads (so the failures below are about the truncation).
+    const std::string whole = binary_ply_header(3, 1) + vertices + binary_ply_face(0, 1, 2);
+    const CliResult ok = run_cli("stats " + quoted(scene_file(dir, "whole.ply", whole)) + " --json");
+    ASSERT_EQ(ok.status, 0) << ok.err;
+    EXPECT_EQ(nlohmann::json::parse(ok.out).at("triangles"), 1);
+
+    expect_bad_scene(scene_file(dir, "cut_in_faces.ply", whole.substr(0, whole.size() - 5)), "cut_in_faces.ply");
+    expect_bad_scene(scene_file(dir, "cut_in_vertices.ply", binary_ply_header(3, 1) + vertices.substr(0, 20)),
+                     "cut_in_vertices.ply");
+    expect_bad_scene(scene_file(dir, "header_only.ply", binary_ply_header(3, 1)), "header_only.ply");
+    expect_bad_scene(scene_file(dir, "cut_in_header.ply", binary_ply_header(3, 1).substr(0, 40)),
+                     "cut_in_header.ply");
+}
+
+TEST(CliBadInput, BinaryGarbage) {
+    const std::string dir = temp_dir("bad_garbage");
+    unsigned seed = 1;
+    for (const char* name : {"garbage.obj", "garbage.ply", "garbage.glb", "garbage.gltf"})
+        expect_bad_scene(scene_file(dir, name, garbage(4096, seed++)), name);
+    // Right magic, garbage after it.
+    expect_bad_scene(scene_file(dir, "magic.ply", "ply\n" + garbage(4096, 7)), "magic.ply");
+    expect_bad_scene(scene_file(dir, "magic.glb", "glTF" + garbage(4096, 8)), "magic.glb");
+    expect_bad_scene(scene_file(dir, "broken.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [{"),
+                     "broken.gltf");
+}
+
+TEST(CliBadInput, MalformedObjLineNamesTheLine) {
+    const std::string dir = temp_dir("bad_obj_line");
+    // Line 13 holds a vertex with a non-number coordinate.
+    std::string text;
+    for (int i = 1; i <= 8; ++i) text += "# comment line " + std::string(i % 2 ? "a" : "b") + "\n";
+    text += "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 1.0 abc 0.0\nf 1 2 3\n";
+    std::string err = expect_bad_scene(scene_file(dir, "bad_vertex.obj", text), "bad_vertex.obj");
+    EXPECT_TRUE(contains_number(err, 13)) << "expected line 13 in: " << err;
+
+    // Line 5 holds a face with a non-number index.
+    err = expect_bad_scene(scene_file(dir, "bad_face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 x\n"), "bad_face.obj");
+    EXPECT_TRUE(contains_number(err, 5)) << "expected line 5 in: " << err;
+}
+
+TEST(CliBadInput, NonFiniteCoordinates) {
+    const std::string dir = temp_dir("bad_nonfinite");
+    expect_bad_scene(scene_file(dir, "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "nan.obj");
+    expect_bad_scene(scene_file(dir, "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"), "inf.obj");
+    expect_bad_scene(scene_file(dir, "overflow.obj", "v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n"), "overflow.obj");
+    expect_bad_scene(scene_file(dir, "nan.ply", ascii_ply("0 0 0\n1 nan 0\n0 1 0\n", "3 0 1 2\n", 3, 1)), "nan.ply");
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    expect_bad_scene(scene_file(dir, "nan_binary.ply",
+                                binary_ply_header(3, 1) + le_floats({0, 0, 0, 1, 0, 0, 0, nan, 0}) +
+                                    binary_ply_face(0, 1, 2)),
+                     "nan_binary.ply");
+}
+
+TEST(CliBadInput, FaceIndexOutOfRange) {
+    const std::string dir = temp_dir("bad_index");
+    expect_bad_scene(scene_file(dir, "past_end.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), "past_end.obj");
+    expect_bad_scene(scene_file(dir, "zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "zero.obj");
+    expect_bad_scene(scene_file(dir, "relative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n"), "relative.obj");
+    expect_bad_scene(scene_file(dir, "past_end.ply", ascii_ply("0 0 0\n1 0 0\n0 1 0\n", "3 0 1 3\n", 3, 1)),
+                     "past_end.ply");
+    expect_bad_scene(scene_file(dir, "negative.ply", binary_ply_header(3, 1) + le_floats({0, 0, 0, 1, 0, 0, 0, 1, 0}) +
+                                                         binary_ply_face(0, -1, 2)),
+                     "negative.ply");
+}
+
+/// An OBJ in DIR/sub whose `mtllib` names DIR/outside.mtl (as ../outside.mtl or as an absolute
+/// path). The file exists, so only the escape itself can be the reason for refusing it.
+void expect_refused_mtllib(const std::string& test, bool absolute) {
+    const std::string dir = temp_dir(test);
+    std::filesystem::create_directories(dir + "/sub");
+    write_file(dir + "/outside.mtl", "newmtl m\nKd 1 0 0\n");
+    const std::string reference = absolute ? dir + "/outside.mtl" : "../outside.mtl";
+    const std::string obj = scene_file(dir + "/sub", "scene.obj", "mtllib " + reference + "\nusemtl m\n" + triangle_obj);
+    const CliResult r = run_cli("stats " + quoted(obj) + " --json");
+    EXPECT_EQ(r.status, 1) << reference << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_TRUE(is_one_line(r.err)) << "[" << r.err << "]";
+    EXPECT_TRUE(r.err.find("scene.obj") != std::string::npos || r.err.find("outside.mtl") != std::string::npos)
+        << r.err;
+}
+
+TEST(CliBadInput, MtllibEscapingTheFolderIsRefused) { expect_refused_mtllib("bad_mtllib_relative", false); }
+
+TEST(CliBadInput, MtllibAbsolutePathIsRefused) { expect_refused_mtllib("bad_mtllib_absolute", true); }
+
+TEST(CliBadInput, MtlTextureEscapingTheFolderIsRefused) {
+    const std::string dir = temp_dir("bad_map_kd");
+    std::filesystem::create_directories(dir + "/sub");
+    write_file(dir + "/texture.png", garbage(64, 3));
+    for (const std::string& texture : {std::string("../texture.png"), dir + "/texture.png"}) {
+        write_file(dir + "/sub/scene.mtl", "newmtl m\nKd 1 1 1\nmap_Kd " + texture + "\n");
+        const std::string obj = scene_file(dir + "/sub", "scene.obj", "mtllib scene.mtl\nusemtl m\n" + triangle_obj);
+        const CliResult r = run_cli("stats " + quoted(obj) + " --json");
+        EXPECT_EQ(r.status, 1) << texture << "\n" << r.err;
+        EXPECT_TRUE(r.out.empty()) << r.out;
+        EXPECT_TRUE(is_one_line(r.err)) << "[" << r.err << "]";
+        EXPECT_TRUE(r.err.find("scene.mtl") != std::string::npos || r.err.find("scene.obj") != std::string::npos ||
+                    r.err.find("texture.png") != std::string::npos)
+            << r.err;
+    }
+}
+
+TEST(CliBadInput, MaterialsInsideTheFolderAreFine) {
+    // The contrast case: the same files, all inside the scene's folder, load.
+    const std::string dir = temp_dir("good_mtl");
+    write_file(dir + "/scene.mtl", "newmtl m\nKd 1 1 1\n");
+    const std::string obj = scene_file(dir, "scene.obj", "mtllib scene.mtl\nusemtl m\n" + triangle_obj);
+    const CliResult r = run_cli("stats " + quoted(obj) + " --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out).at("triangles"), 1);
+}
+
+TEST(CliBadInput, DegenerateTriangleIsCountedNotAnError) {
+    const std::string dir = temp_dir("degenerate");
+    // Triangle 2 repeats a vertex, triangle 3 is collinear: zero area, kept out and counted.
+    const std::string obj = scene_file(dir, "degenerate.obj",
+                                       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\n"
+                                       "f 1 2 3\nf 1 1 2\nf 1 2 4\n");
+    for (const char* accel : {"bvh", "brute"}) {
+        const CliResult r = run_cli("stats " + quoted(obj) + " --json --accel " + accel);
+        ASSERT_EQ(r.status, 0) << r.err;
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j.at("triangles"), 3);
+        EXPECT_EQ(j.at("degenerate"), 2);
+    }
+}
+
+}  // namespace
+}  // namespace boxwood::test

@@ -1,0 +1,47 @@
+#pragma once
+/// \file cli_common.h
+/// Pieces every `boxwood` subcommand shares: the accelerator options, their validation,
+/// timing and stderr logging.
+#include <chrono>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "boxwood/accel/accel.h"
+
+namespace boxwood::cli {
+
+/// Accelerator options as typed on the command line (names stay strings until validated,
+/// so that the error can name the option and the value).
+struct AccelArgs {
+    std::string accel = "bvh";
+    std::string builder = "binned-sah";
+    int leaf_size = 4;
+    int bins = 32;
+    std::string order = "distance";
+    std::string kernel = "iterative";
+    std::string triangle_test = "watertight";
+    float sah_traversal_cost = 1.0f;
+    float sah_intersection_cost = 1.0f;
+    int threads = 0;
+};
+
+/// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
+/// --sah-traversal-cost, --sah-intersection-cost and --threads to `app`.
+void add_accel_options(CLI::App& app, AccelArgs& args);
+
+/// Converts and validates the options. Throws InvalidArgument whose message starts with the
+/// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh)").
+BuildOptions to_build_options(const AccelArgs& args);
+
+/// Milliseconds since `start`.
+double ms_since(std::chrono::steady_clock::time_point start);
+
+/// Writes "boxwood: MESSAGE" to stderr unless `quiet`.
+void log_line(bool quiet, const std::string& message);
+
+/// `text` made safe for a one-line message: newlines, tabs and other control bytes become
+/// spaces or \xNN escapes (file content quoted in an error must not break the line).
+std::string one_line(const std::string& text);
+
+}  // namespace boxwood::cli

@@ -1,0 +1,41 @@
+#pragma once
+/// \file commands.h
+/// The `boxwood` subcommands: each registers its options on the top-level app and runs after
+/// parsing. One file per subcommand (cmd_<name>.cpp).
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.h"
+
+namespace boxwood::cli {
+
+/// Options of `boxwood raycast`.
+struct RaycastArgs {
+    std::string scene;
+    std::string rays;
+    std::string out;
+    bool any_hit = false;
+    bool quiet = false;
+    AccelArgs accel;
+};
+
+/// Options of `boxwood stats`.
+struct StatsArgs {
+    std::string scene;  ///< empty: the built-in procedural scene
+    bool json = false;
+    bool quiet = false;
+    AccelArgs accel;
+};
+
+/// Registers `raycast` on `app`; returns the subcommand so main can tell which one ran.
+CLI::App* add_raycast_command(CLI::App& app, RaycastArgs& args);
+/// Runs `raycast`: load, build, trace, write. Throws boxwood::Error on failure.
+int run_raycast(const RaycastArgs& args);
+
+/// Registers `stats` on `app`.
+CLI::App* add_stats_command(CLI::App& app, StatsArgs& args);
+/// Runs `stats`: load (or generate), build, report. Throws boxwood::Error on failure.
+int run_stats(const StatsArgs& args);
+
+}  // namespace boxwood::cli

@@ -1,0 +1,93 @@
+// The `boxwood` command-line tool. Exit status (DESIGN.md s.5): 0 success, 2 bad usage,
+// 1 any other failure; every failure is one line on stderr.
+#include <exception>
+#include <iostream>
+#include <new>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "boxwood/core/error.h"
+#include "commands.h"
+
+namespace {
+
+using namespace boxwood;
+using namespace boxwood::cli;
+
+constexpr int exit_failure = 1;
+constexpr int exit_usage = 2;
+
+/// Writes one error line and returns `status`.
+int fail(const std::string& where, const std::string& message, int status, bool hint = false) {
+    std::cerr << where << ": " << one_line(message);
+    if (hint) std::cerr << " (run '" << where << " --help')";
+    std::cerr << '\n';
+    return status;
+}
+
+int run(int argc, char** argv) {
+    CLI::App app{
+        "boxwood: a CPU ray tracer. Imports OBJ/PLY/glTF scenes, builds acceleration structures "
+        "(brute force, BVH) and answers ray queries.",
+        "boxwood"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "boxwood 0.1.0");
+    app.footer("Run 'boxwood SUBCOMMAND --help' for the options of a subcommand.\n"
+               "Exit status: 0 success, 2 bad usage, 1 any other failure (one line on stderr).");
+
+    RaycastArgs raycast_args;
+    StatsArgs stats_args;
+    CLI::App* raycast = add_raycast_command(app, raycast_args);
+    CLI::App* stats = add_stats_command(app, stats_args);
+    for (CLI::App* sub : {raycast, stats})
+        sub->footer("Exit status: 0 success, 2 bad usage, 1 any other failure (one line on stderr).");
+
+    std::string where = "boxwood";
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        const auto parsed = app.get_subcommands();
+        if (!parsed.empty()) return fail(where + " " + parsed.front()->get_name(), e.what(), exit_usage, true);
+        // No subcommand recognised: name the word that should have been one.
+        if (argc > 1 && argv[1][0] != '-')
+            return fail(where, "unknown subcommand '" + std::string(argv[1]) + "' (expected raycast, stats)",
+                        exit_usage, true);
+        if (argc > 1)
+            return fail(where, "unknown option '" + std::string(argv[1]) + "' (options follow the subcommand)",
+                        exit_usage, true);
+        return fail(where, e.what(), exit_usage, true);
+    }
+
+    try {
+        if (raycast->parsed()) {
+            where += " raycast";
+            return run_raycast(raycast_args);
+        }
+        if (stats->parsed()) {
+            where += " stats";
+            return run_stats(stats_args);
+        }
+        return fail(where, "no subcommand given (expected raycast, stats)", exit_usage, true);
+    } catch (const InvalidArgument& e) {
+        return fail(where, e.what(), exit_usage, true);
+    } catch (const Error& e) {
+        return fail(where, e.what(), exit_failure);
+    } catch (const std::bad_alloc&) {
+        return fail(where, "out of memory", exit_failure);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    // Nothing escapes: a user sees one line and a status, never a crash or a stack trace.
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        return fail("boxwood", std::string("internal error: ") + e.what(), exit_failure);
+    } catch (...) {
+        return fail("boxwood", "internal error: unknown exception", exit_failure);
+    }
+}
