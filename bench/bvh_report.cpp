@@ -3,6 +3,7 @@
 // and diffuse rays (one cosine-weighted bounce from each primary hit about the geometric
 // normal facing the ray). Hits are checked against brute force on a sample before timing.
 //   bvh_report SCENE EYE_X,Y,Z TARGET_X,Y,Z FOV_DEG [WIDTH HEIGHT] [--reps N] [--fast]
+//              [--triangle-test watertight|moller-trumbore] [--leaf-size N]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -95,10 +96,14 @@ int main(int argc, char** argv) {
     }
     int w = 1024, h = 1024, reps = 5;
     bool fast_only = false;  // --fast: only the iterative kernel with distance order
+    TriangleTest test = TriangleTest::watertight;
+    int leaf_size = 4;
     std::vector<std::string> rest(argv + 5, argv + argc);
     for (std::size_t i = 0; i < rest.size(); ++i) {
         if (rest[i] == "--reps" && i + 1 < rest.size()) reps = std::stoi(rest[++i]);
         else if (rest[i] == "--fast") fast_only = true;
+        else if (rest[i] == "--triangle-test" && i + 1 < rest.size()) test = parse_triangle_test(rest[++i]);
+        else if (rest[i] == "--leaf-size" && i + 1 < rest.size()) leaf_size = std::stoi(rest[++i]);
         else if (i + 1 < rest.size()) { w = std::stoi(rest[i]); h = std::stoi(rest[++i]); }
     }
     try {
@@ -107,6 +112,8 @@ int main(int argc, char** argv) {
         const auto primary = primary_rays(parse_vec(argv[2]), parse_vec(argv[3]), std::stof(argv[4]), w, h);
         BuildOptions base;
         base.threads = 1;
+        base.triangle_test = test;
+        base.leaf_size = leaf_size;
         auto reference = build_accel(tris, base);
         std::vector<Hit> hits(primary.size());
         reference->intersect_batch(primary, hits);
@@ -123,8 +130,8 @@ int main(int argc, char** argv) {
         std::vector<Hit> truth;
         for (const Ray& r : sample) truth.push_back(brute.intersect(r));
 
-        std::printf("%-17s %-16s %-10s %9s %9s %9s %10s %10s %7s\n", "builder", "order", "kernel", "build_ms",
-                    "sah_cost", "nodes", "primary", "diffuse", "check");
+        std::printf("%-17s %-16s %-10s %9s %9s %9s %10s %10s %7s %12s %12s\n", "builder", "order", "kernel",
+                    "build_ms", "sah_cost", "nodes", "primary", "diffuse", "check", "prim n/tri", "diff n/tri");
         for (const std::string& builder : bvh_builder_names())
             for (TraversalOrder order : {TraversalOrder::distance, TraversalOrder::split_axis_sign,
                                          TraversalOrder::centroid_axis})
@@ -148,10 +155,18 @@ int main(int argc, char** argv) {
                                  !(got.is_hit() && truth[i].is_hit() && std::fabs(got.t - truth[i].t) <= 1e-5f * truth[i].t);
                     }
                     const AccelStats s = accel->stats();
+                    // Work per ray from a counting pass outside the timed runs.
+                    TraversalCounters primary_work, diffuse_work;
+                    for (const Ray& ray : primary) accel->intersect_counted(ray, primary_work);
+                    for (const Ray& ray : diffuse) accel->intersect_counted(ray, diffuse_work);
                     const double p = time_rays(*accel, primary, reps), d = time_rays(*accel, diffuse, reps);
-                    std::printf("%-17s %-16s %-10s %9.1f %9.2f %9llu %10.2f %10.2f %7s\n", builder.c_str(),
-                                to_string(order).c_str(), to_string(kernel).c_str(), median(build_ms), s.sah_cost,
-                                (unsigned long long)s.nodes, p, d, wrong == 0 ? "ok" : "WRONG");
+                    std::printf("%-17s %-16s %-10s %9.1f %9.2f %9llu %10.2f %10.2f %7s %6.1f/%-5.1f %6.1f/%-5.1f\n",
+                                builder.c_str(), to_string(order).c_str(), to_string(kernel).c_str(), median(build_ms),
+                                s.sah_cost, (unsigned long long)s.nodes, p, d, wrong == 0 ? "ok" : "WRONG",
+                                double(primary_work.nodes_visited) / primary.size(),
+                                double(primary_work.triangles_tested) / primary.size(),
+                                double(diffuse_work.nodes_visited) / diffuse.size(),
+                                double(diffuse_work.triangles_tested) / diffuse.size());
                     std::fflush(stdout);
                 }
     } catch (const std::exception& e) {

@@ -101,7 +101,8 @@ void BuildOptions::validate() const {
         throw InvalidArgument("SAH traversal cost must be a finite value >= 0");
     if (!(sah_intersection_cost > 0.0f) || !(sah_intersection_cost < 1e6f))
         throw InvalidArgument("SAH intersection cost must be a finite value > 0");
-    if (threads < 0) throw InvalidArgument("thread count must be >= 0 (0 = all cores)");
+    if (threads < 0 || threads > 4096)
+        throw InvalidArgument("thread count " + std::to_string(threads) + " is out of range (0..4096, 0 = all cores)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {

@@ -25,8 +25,9 @@ BruteForce::BruteForce(std::span<const Triangle> triangles, TriangleTest test) :
 
 template <TriangleTest Test>
 Hit BruteForce::intersect_impl(const Ray& ray) const {
-    const TriangleTester<Test> tester(ray);
     Hit best;
+    if (!is_valid_ray(ray)) return best;
+    const TriangleTester<Test> tester(ray);
     float tmax = ray.tmax;
     for (std::size_t i = 0; i < triangles_.size(); ++i) {
         TriangleHit h;
@@ -41,6 +42,7 @@ Hit BruteForce::intersect_impl(const Ray& ray) const {
 
 template <TriangleTest Test>
 bool BruteForce::occluded_impl(const Ray& ray) const {
+    if (!is_valid_ray(ray)) return false;
     const TriangleTester<Test> tester(ray);
     for (const Triangle& tri : triangles_) {
         TriangleHit h;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -97,6 +98,35 @@ const std::vector<Case>& cases() {
             out.push_back(std::move(c));
         }
         {
+            // NaN, inf and zero-direction rays, and empty [tmin, tmax] ranges: all must miss.
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            Case c{"invalid_rays", test::random_soup(500, 19), {}};
+            for (const Ray& r : test::random_rays(bounds_of(c.triangles), 60, 20)) {
+                Ray bad = r;
+                bad.org.x = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir.y = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir.z = -infinity;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.org.y = infinity;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir = {0, 0, 0};
+                c.rays.push_back(bad);
+                bad = r;
+                bad.tmin = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.tmin = 2, bad.tmax = 1;
+                c.rays.push_back(bad);
+            }
+            out.push_back(std::move(c));
+        }
+        {
             Case c{"empty", {}, test::random_rays({{0, 0, 0}, {1, 1, 1}}, 100, 16)};
             out.push_back(std::move(c));
         }
@@ -181,7 +211,9 @@ void check_case(std::size_t ci, const BuildOptions& options) {
     }
     EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " of " << c.rays.size() << " rays differ";
     // A reference check that hits nothing proves little: the synthetic cases are built to be hit.
-    if (!c.triangles.empty() && c.name != "all_degenerate") {
+    if (c.name == "invalid_rays") {
+        EXPECT_EQ(hits, 0u);
+    } else if (!c.triangles.empty() && c.name != "all_degenerate") {
         EXPECT_GT(hits, c.rays.size() / 10) << c.name;
     }
 }

@@ -21,6 +21,13 @@ struct Ray {
 };
 static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
 
+/// False for rays that can never hit: a NaN or infinite origin or direction component, a zero
+/// direction, or a NaN tmin/tmax. Every accelerator answers such rays with a miss.
+inline bool is_valid_ray(const Ray& r) {
+    return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && r.tmin == r.tmin &&
+           r.tmax == r.tmax;
+}
+
 /// Closest-hit record: 16 bytes, the layout of a .hits record. On a miss t = +inf and
 /// prim = invalid_prim. Barycentrics: p = (1-u-v)*p0 + u*p1 + v*p2.
 struct Hit {

@@ -18,6 +18,7 @@ template <TraversalKernel Kernel, TraversalOrder Order, TriangleTest Test>
 struct Kernels {
     template <bool AnyHit, bool Count>
     static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
+        if (!is_valid_ray(s.ray)) return false;  // checked once per ray: kernels need not care
         if constexpr (Kernel == TraversalKernel::iterative)
             return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c);
         else

@@ -1,0 +1,99 @@
+// Ray-triangle tests: watertightness on a closed mesh, barycentrics, t range, -0.0 and
+// axis-parallel directions, huge coordinates, invalid rays.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/geometry/intersect_triangle.h"
+#include "synthetic.h"
+
+namespace boxwood {
+namespace {
+
+bool hit_watertight(const Ray& r, const Triangle& t, TriangleHit& h) {
+    return intersect_watertight(r, WatertightRay(r), t, r.tmax, h);
+}
+
+TEST(Triangle, WatertightHitsWithBarycentricsAndT) {
+    const Triangle tri{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}};
+    // d is not unit length: t is measured in units of |d|.
+    const Ray r{{0.5f, 0.25f, 4.0f}, 0.0f, {0, 0, -2.0f}, infinity};
+    for (bool mt : {false, true}) {
+        TriangleHit h{};
+        ASSERT_TRUE(mt ? intersect_moller_trumbore(r, tri, r.tmax, h) : hit_watertight(r, tri, h));
+        EXPECT_FLOAT_EQ(h.t, 2.0f);
+        EXPECT_FLOAT_EQ(h.u, 0.25f);   // weight of p1 (x / 2)
+        EXPECT_FLOAT_EQ(h.v, 0.125f);  // weight of p2 (y / 2)
+    }
+}
+
+TEST(Triangle, DoubleSidedAndRespectsTmin) {
+    const Triangle tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    TriangleHit h;
+    EXPECT_TRUE(hit_watertight({{0.2f, 0.2f, -1}, 0, {0, 0, 1}, infinity}, tri, h));   // from behind
+    EXPECT_FALSE(hit_watertight({{0.2f, 0.2f, 1}, 0, {0, 0, 1}, infinity}, tri, h));   // pointing away
+    EXPECT_FALSE(hit_watertight({{0.2f, 0.2f, 1}, 0, {0, 0, -1}, 0.5f}, tri, h));      // beyond tmax
+    EXPECT_FALSE(hit_watertight({{0.2f, 0.2f, 1}, 1.5f, {0, 0, -1}, 9}, tri, h));      // before tmin
+    EXPECT_TRUE(hit_watertight({{0.2f, 0.2f, 1}, 1.0f, {0, 0, -1}, 1.0f}, tri, h));    // t == tmin == tmax
+    EXPECT_FALSE(hit_watertight({{1.2f, 0.2f, 1}, 0, {0, 0, -1}, infinity}, tri, h));  // outside
+}
+
+TEST(Triangle, NegativeZeroDirectionComponents) {
+    const Triangle tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    for (float zx : {0.0f, -0.0f})
+        for (float zy : {0.0f, -0.0f}) {
+            TriangleHit h;
+            EXPECT_TRUE(hit_watertight({{0.3f, 0.3f, 1}, 0, {zx, zy, -1}, infinity}, tri, h)) << zx << " " << zy;
+            EXPECT_FLOAT_EQ(h.t, 1.0f);
+        }
+}
+
+TEST(Triangle, WatertightOnClosedMeshMollerTrumboreLeaks) {
+    // Rays from inside a closed cube through its shared edges and vertices. The watertight test
+    // must never let one through; Moller-Trumbore does (which is why it is not the default, and
+    // which shows this test can fail).
+    const auto tris = test::closed_cube(10, 0.7f);
+    const auto rays = test::rays_through_edges(tris, {0.35f, 0.35f, 0.35f}, 50000, 31);
+    BruteForce watertight(tris, TriangleTest::watertight), mt(tris, TriangleTest::moller_trumbore);
+    std::size_t leaks_watertight = 0, leaks_mt = 0;
+    for (const Ray& r : rays) {
+        leaks_watertight += !watertight.intersect(r).is_hit();
+        leaks_mt += !mt.intersect(r).is_hit();
+    }
+    EXPECT_EQ(leaks_watertight, 0u);
+    EXPECT_GT(leaks_mt, 0u);
+}
+
+TEST(Triangle, HugeTrianglesGiveAccurateT) {
+    // A plane x = 0.25 made of a triangle 1e7 wide; float cancellation would garble t.
+    const Triangle tri{{0.25f, -1e7f, -1e7f}, {0.25f, 1e7f, -1e7f}, {0.25f, 0, 1e7f}};
+    const Ray r{{0.1198f, 0.9058f, 0.8429f}, 0, {0.38f, -0.4346f, -0.6402f}, infinity};
+    TriangleHit h;
+    ASSERT_TRUE(hit_watertight(r, tri, h));
+    EXPECT_NEAR(h.t, (0.25 - 0.1198) / 0.38, 1e-5);
+    // Coordinates whose float products overflow are handled in double.
+    const Triangle giant{{1e30f, -1e30f, 2}, {1e30f, 1e30f, 2}, {-1e30f, 0, 2}};
+    ASSERT_TRUE(hit_watertight({{0, 0, 0}, 0, {0, 0, 1}, infinity}, giant, h));
+    EXPECT_FLOAT_EQ(h.t, 2.0f);
+}
+
+TEST(Triangle, InvalidRaysNeverHit) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const std::vector<Triangle> tris = test::random_soup(200, 32);
+    BruteForce brute(tris, TriangleTest::watertight);
+    const std::vector<Ray> invalid = {
+        {{nan, 0.5f, 0.5f}, 0, {1, 0, 0}, infinity},      {{0.5f, 0.5f, -1}, 0, {0, nan, 1}, infinity},
+        {{0.5f, 0.5f, -1}, 0, {0, 0, infinity}, infinity}, {{infinity, 0.5f, 0.5f}, 0, {-1, 0, 0}, infinity},
+        {{0.5f, 0.5f, 0.5f}, 0, {0, 0, 0}, infinity},      {{0.5f, 0.5f, -1}, nan, {0, 0, 1}, infinity},
+        {{0.5f, 0.5f, -1}, 0, {0, 0, 1}, nan},             {{0.5f, 0.5f, -1}, 5, {0, 0, 1}, 1},
+    };
+    for (const Ray& r : invalid) {
+        EXPECT_FALSE(brute.intersect(r).is_hit());
+        EXPECT_FALSE(brute.occluded(r));
+    }
+}
+
+}  // namespace
+}  // namespace boxwood
