@@ -28,6 +28,12 @@ add_subdirectory(src/core)
 add_subdirectory(src/geometry)
 add_subdirectory(src/accel)
 add_subdirectory(src/io)
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/render/CMakeLists.txt)
+  add_subdirectory(src/render)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/bench/harness/CMakeLists.txt)
+  add_subdirectory(bench/harness)  # the side-by-side harness behind `boxwood bench`
+endif()
 add_subdirectory(tools)
 
 if(BOXWOOD_BUILD_TESTS)

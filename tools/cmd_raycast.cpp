@@ -122,4 +122,11 @@ int run_raycast(const RaycastArgs& args) {
     return 0;
 }
 
+namespace {
+RaycastArgs raycast_args;
+const bool raycast_registered = register_command(
+    {"raycast", [](CLI::App& app) { return add_raycast_command(app, raycast_args); },
+     [] { return run_raycast(raycast_args); }});
+}  // namespace
+
 }  // namespace boxwood::cli

@@ -96,4 +96,11 @@ int run_stats(const StatsArgs& args) {
     return 0;
 }
 
+namespace {
+StatsArgs stats_args;
+const bool stats_registered = register_command(
+    {"stats", [](CLI::App& app) { return add_stats_command(app, stats_args); },
+     [] { return run_stats(stats_args); }});
+}  // namespace
+
 }  // namespace boxwood::cli

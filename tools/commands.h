@@ -2,13 +2,28 @@
 /// \file commands.h
 /// The `boxwood` subcommands: each registers its options on the top-level app and runs after
 /// parsing. One file per subcommand (cmd_<name>.cpp).
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "cli_common.h"
 
 namespace boxwood::cli {
+
+/// One subcommand. Each cmd_<name>.cpp registers itself at start-up (register_command), so
+/// adding a subcommand touches no other file.
+struct Command {
+    std::string name;
+    std::function<CLI::App*(CLI::App&)> add;  ///< adds the subcommand and its options
+    std::function<int()> run;                 ///< runs it after parsing; throws boxwood::Error
+};
+
+/// Every registered subcommand, sorted by name.
+std::vector<Command> registered_commands();
+/// Registers a subcommand; returns true (for use as a static initialiser).
+bool register_command(Command command);
 
 /// Options of `boxwood raycast`.
 struct RaycastArgs {

@@ -1,5 +1,6 @@
 // The `boxwood` command-line tool. Exit status (DESIGN.md s.5): 0 success, 2 bad usage,
 // 1 any other failure; every failure is one line on stderr.
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <new>
@@ -36,12 +37,15 @@ int run(int argc, char** argv) {
     app.footer("Run 'boxwood SUBCOMMAND --help' for the options of a subcommand.\n"
                "Exit status: 0 success, 2 bad usage, 1 any other failure (one line on stderr).");
 
-    RaycastArgs raycast_args;
-    StatsArgs stats_args;
-    CLI::App* raycast = add_raycast_command(app, raycast_args);
-    CLI::App* stats = add_stats_command(app, stats_args);
-    for (CLI::App* sub : {raycast, stats})
+    const std::vector<Command> commands = registered_commands();
+    std::vector<CLI::App*> subcommands;
+    std::string names;
+    for (const Command& command : commands) {
+        CLI::App* sub = command.add(app);
         sub->footer("Exit status: 0 success, 2 bad usage, 1 any other failure (one line on stderr).");
+        subcommands.push_back(sub);
+        names += (names.empty() ? "" : ", ") + command.name;
+    }
 
     std::string where = "boxwood";
     try {
@@ -52,7 +56,7 @@ int run(int argc, char** argv) {
         if (!parsed.empty()) return fail(where + " " + parsed.front()->get_name(), e.what(), exit_usage, true);
         // No subcommand recognised: name the word that should have been one.
         if (argc > 1 && argv[1][0] != '-')
-            return fail(where, "unknown subcommand '" + std::string(argv[1]) + "' (expected raycast, stats)",
+            return fail(where, "unknown subcommand '" + std::string(argv[1]) + "' (expected " + names + ")",
                         exit_usage, true);
         if (argc > 1)
             return fail(where, "unknown option '" + std::string(argv[1]) + "' (options follow the subcommand)",
@@ -61,15 +65,12 @@ int run(int argc, char** argv) {
     }
 
     try {
-        if (raycast->parsed()) {
-            where += " raycast";
-            return run_raycast(raycast_args);
+        for (std::size_t i = 0; i < commands.size(); ++i) {
+            if (!subcommands[i]->parsed()) continue;
+            where += " " + commands[i].name;
+            return commands[i].run();
         }
-        if (stats->parsed()) {
-            where += " stats";
-            return run_stats(stats_args);
-        }
-        return fail(where, "no subcommand given (expected raycast, stats)", exit_usage, true);
+        return fail(where, "no subcommand given (expected " + names + ")", exit_usage, true);
     } catch (const InvalidArgument& e) {
         return fail(where, e.what(), exit_usage, true);
     } catch (const Error& e) {
@@ -80,6 +81,28 @@ int run(int argc, char** argv) {
 }
 
 }  // namespace
+
+namespace boxwood::cli {
+
+namespace {
+std::vector<Command>& registry() {
+    static std::vector<Command> commands;  // function-local: safe from static init order
+    return commands;
+}
+}  // namespace
+
+bool register_command(Command command) {
+    registry().push_back(std::move(command));
+    return true;
+}
+
+std::vector<Command> registered_commands() {
+    std::vector<Command> sorted = registry();
+    std::sort(sorted.begin(), sorted.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
+    return sorted;
+}
+
+}  // namespace boxwood::cli
 
 int main(int argc, char** argv) {
     // Nothing escapes: a user sees one line and a status, never a crash or a stack trace.
