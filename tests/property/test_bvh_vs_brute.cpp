@@ -11,6 +11,7 @@
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/accel/bvh/bvh.h"
 #include "boxwood/io/import.h"
+#include "bvh_checks.h"
 #include "synthetic.h"
 #include "test_support.h"
 
@@ -18,6 +19,7 @@ namespace boxwood {
 namespace {
 
 using test::bounds_of;
+using test::check_structure;
 
 /// A scene case: triangles plus the rays to check.
 struct Case {
@@ -176,6 +178,7 @@ void check_case(std::size_t ci, const BuildOptions& options) {
     const Case& c = cases()[ci];
     const Reference& ref = reference(ci, options.triangle_test);
     Bvh bvh(c.triangles, options);
+    check_structure(bvh, c.triangles, options.leaf_size, options.builder.find("sah") != std::string::npos);
     std::size_t mismatches = 0, hits = 0;
     for (std::size_t i = 0; i < c.rays.size(); ++i) {
         const Ray& r = c.rays[i];
