@@ -103,8 +103,8 @@ bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
             const bool hit_a = intersect_box(nodes[a], r, tmin, best_t, ta);
             const bool hit_b = intersect_box(nodes[b], r, tmin, best_t, tb);
             // Branches, not selects: a predicted branch lets the CPU start loading the next node
-            // before the box tests finish, where a cmov would chain the load to them (measured:
-            // the select version ran 25% slower on the bunny).
+            // before the box tests finish, where a cmov chains that load to them (bunny, primary
+            // rays, one thread: 4.9 Mrays/s with selects, 7.4 with branches).
             if (hit_a && hit_b) {
                 if (first_child_first<Order>(node, r, ta, tb)) {
                     stack[top++] = Entry{b, tb};

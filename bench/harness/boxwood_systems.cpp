@@ -1,0 +1,79 @@
+// boxwood's rows: any accelerator built through the public build_accel(), answered through the
+// public single-ray Accel interface (one virtual call per ray, as every client pays).
+#include <algorithm>
+#include <chrono>
+
+#include "boxwood/accel/accel.h"
+#include "systems.h"
+
+namespace boxwood::bench {
+
+std::string System::label() const {
+    std::string s = system + " " + accel;
+    if (!builder.empty()) s += " " + builder;
+    s += " " + kernel;
+    if (!order.empty()) s += " " + order;
+    return s + " x" + std::to_string(threads);
+}
+
+namespace {
+
+class BoxwoodSystem final : public System {
+public:
+    BoxwoodSystem(std::span<const Triangle> triangles, const BuildOptions& options, int build_reps,
+                  double build_budget_ms) {
+        // Repeat small builds (median reported) while they stay under the time budget.
+        double spent = 0.0;
+        for (int r = 0; r < std::max(build_reps, 1); ++r) {
+            accel_.reset();  // free the previous copy before timing the next build
+            accel_ = build_accel(triangles, options);
+            const double ms = accel_->stats().build_ms;
+            build_ms.push_back(ms);
+            spent += ms;
+            if (spent + ms > build_budget_ms) break;
+        }
+        const AccelStats s = accel_->stats();
+        system = "boxwood";
+        accel = s.accel;
+        builder = s.builder;
+        const bool bvh = s.accel == "bvh";
+        kernel = options.kernel == TraversalKernel::recursive ? "recursive" : "single";
+        order = bvh ? to_string(options.order) : "";
+        triangle_test = to_string(options.triangle_test);
+        threads = options.threads;
+        sah_cost = s.sah_cost;
+        bytes = s.bytes;
+        nodes = s.nodes;
+        leaves = s.leaves;
+        max_depth = s.max_depth;
+        sampled = s.accel == "brute";
+    }
+
+    void trace(const Workload& w, std::size_t begin, std::size_t end, PassOutput out) const override {
+        const Accel& a = *accel_;
+        const Ray* rays = w.rays.data();
+        if (w.any_hit) {
+            for (std::size_t i = begin; i < end; ++i) out.occluded[i] = a.occluded(rays[i]) ? 1 : 0;
+        } else {
+            for (std::size_t i = begin; i < end; ++i) out.hits[i] = a.intersect(rays[i]);
+        }
+    }
+    Hit intersect_one(const Ray& ray) const override { return accel_->intersect(ray); }
+    bool occluded_one(const Ray& ray) const override { return accel_->occluded(ray); }
+    bool count_one(const Ray& ray, TraversalCounters& counters) const override {
+        accel_->intersect_counted(ray, counters);
+        return true;
+    }
+
+private:
+    std::unique_ptr<Accel> accel_;
+};
+
+}  // namespace
+
+std::unique_ptr<System> make_boxwood_system(std::span<const Triangle> triangles, const BuildOptions& options,
+                                            int build_reps, double build_budget_ms) {
+    return std::make_unique<BoxwoodSystem>(triangles, options, build_reps, build_budget_ms);
+}
+
+}  // namespace boxwood::bench
