@@ -2,3 +2,19 @@
 # (build ms, SAH cost, Mrays/s on primary and diffuse rays, one thread, medians).
 add_executable(bvh_report bvh_report.cpp)
 target_link_libraries(bvh_report PRIVATE boxwood_accel boxwood_io nlohmann_json::nlohmann_json)
+
+# render_overhead: the renderer's overhead against raw intersect_batch throughput on the same
+# primary rays (pixel centres, depth integrator), median of 5, 1 thread and all threads.
+add_executable(render_overhead render_overhead.cpp)
+target_link_libraries(render_overhead PRIVATE boxwood_render boxwood_io boxwood_warnings)
+target_compile_definitions(render_overhead PRIVATE BOXWOOD_SCENES_DIR="${PROJECT_SOURCE_DIR}/../shared/scenes")
+
+# micro_kernels: Google Benchmark kernels (slab test, triangle tests, one traversal step, a
+# leaf). They include the BVH's private traversal headers, read-only.
+if(benchmark_FOUND)
+  add_executable(micro_kernels micro_kernels.cpp)
+  target_include_directories(micro_kernels PRIVATE ${PROJECT_SOURCE_DIR}/src/accel/bvh)
+  target_link_libraries(micro_kernels PRIVATE boxwood_accel boxwood_warnings benchmark::benchmark)
+else()
+  message(STATUS "Google Benchmark not found: micro_kernels is not built (install libbenchmark-dev)")
+endif()

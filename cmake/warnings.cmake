@@ -1,6 +1,10 @@
 # boxwood_warnings: warning flags and the ISA / sanitizer switches, applied per target.
 add_library(boxwood_warnings INTERFACE)
 target_compile_options(boxwood_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# g++ 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  target_compile_options(boxwood_warnings INTERFACE -Wno-restrict)
+endif()
 # g++ contracts a*b - c*d into an FMA by default in C++, which breaks the antisymmetry of the
 # watertight test's edge functions: rays then leak through shared edges (tests/unit/test_triangle.cpp).
 target_compile_options(boxwood_warnings INTERFACE -ffp-contract=off)

@@ -1,10 +1,10 @@
 # Every tests/<suite>/test_*.cpp becomes one GoogleTest executable registered with ctest,
-# labelled by its suite folder (unit, property, cli).
+# labelled by its suite folder (unit, property, cli, image).
 set(BOXWOOD_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH "Shared test scenes")
 
 add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp support/bvh_checks.cpp)
 target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(boxwood_test_support PUBLIC boxwood_accel boxwood_io GTest::gtest)
+target_link_libraries(boxwood_test_support PUBLIC boxwood_accel boxwood_io boxwood_render GTest::gtest)
 target_compile_definitions(boxwood_test_support PUBLIC
   BOXWOOD_SCENES_DIR="${BOXWOOD_SCENES_DIR}"
   BOXWOOD_CLI="$<TARGET_FILE:boxwood>"
@@ -28,3 +28,4 @@ endfunction()
 boxwood_add_test_suite(unit)
 boxwood_add_test_suite(property)
 boxwood_add_test_suite(cli)
+boxwood_add_test_suite(image)

@@ -35,9 +35,12 @@ std::string format_ms(double ms) {
 
 /// Fails before any work if the output cannot be created: its folder must exist and be writable.
 void check_output_folder(const std::string& out) {
+    std::error_code ec;
+    if (out.empty()) throw InvalidArgument("--out: empty output path");
+    if (std::filesystem::is_directory(out, ec))
+        throw IoError(out + ": cannot write: it is a directory (give a file name ending in .hits or .occ)");
     const std::filesystem::path folder = std::filesystem::path(out).parent_path();
     const std::filesystem::path shown = folder.empty() ? "." : folder;
-    std::error_code ec;
     if (!std::filesystem::is_directory(shown, ec))
         throw IoError(out + ": cannot write: folder '" + shown.string() + "' does not exist");
     if (::access(shown.c_str(), W_OK) != 0)

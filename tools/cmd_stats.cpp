@@ -20,7 +20,10 @@ CLI::App* add_stats_command(CLI::App& app, StatsArgs& args) {
         "depth, SAH cost, bytes, build time). With no SCENE, uses the built-in procedural scene "
         "(spheres on a ground grid, about 20k triangles).");
     cmd->add_option("SCENE", args.scene,
-                    "Scene file: .obj, .ply, .gltf or .glb (default: the built-in scene)");
+                    "Scene file: .obj, .ply, .gltf or .glb (default: the built-in scene)")
+        ->check([](const std::string& path) {
+            return path.empty() ? std::string("empty scene path (omit SCENE for the built-in scene)") : std::string();
+        });
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, args.accel);

@@ -6,7 +6,6 @@ cmake_dependent_option(BOXWOOD_WITH_EMBREE "Compare against Embree 3 in `boxwood
                        "embree_FOUND" OFF)
 
 add_library(boxwood_bench_harness STATIC
-  bench_config.cpp
   workloads.cpp
   boxwood_systems.cpp
   embree_systems.cpp

@@ -37,7 +37,8 @@ struct BenchConfig {
     std::string rays_file;                   ///< non-empty: time this file (workload `file`)
     bool any_hit = false;                    ///< with rays_file: occlusion instead of closest hit
     int width = 1024, height = 1024;
-    int reps = 5;                            ///< timed repetitions after one warm-up pass
+    int reps = 5;                            ///< timed repetitions after the warm-up
+    double warmup_seconds = 0.2;             ///< warm-up: at least one pass and this long per row
     std::uint64_t seed = 1;                  ///< diffuse directions
     bool build_only = false;                 ///< skip tracing: build ms, SAH cost, bytes only
     // Camera: explicit (all four set), else cameras.json next to the scene, else the glTF
@@ -47,7 +48,7 @@ struct BenchConfig {
     std::string cameras_file;                ///< empty: look for cameras.json beside the scene
     std::optional<Vec3> light;               ///< shadow light; default: see light_rule()
     std::uint64_t check_rays = 1000;         ///< brute-force check sample per workload (at most)
-    std::uint64_t brute_budget = 50'000'000; ///< triangle tests per timed brute-force pass
+    std::uint64_t brute_budget = 10'000'000; ///< triangle tests per timed brute-force pass
     bool quiet = false;                      ///< no progress on stderr
 };
 

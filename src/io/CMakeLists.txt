@@ -5,6 +5,9 @@ add_library(boxwood_io STATIC
   import_ply.cpp
   import_gltf.cpp
   ray_file.cpp
+  image_write.cpp
 )
 target_include_directories(boxwood_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boxwood_io PUBLIC boxwood_geometry PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF assimp::assimp nlohmann_json::nlohmann_json)
+find_package(OpenEXR REQUIRED)
+target_link_libraries(boxwood_io PRIVATE OpenEXR::OpenEXR)

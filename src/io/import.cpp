@@ -25,6 +25,8 @@ std::string read_whole_file(const std::string& path) {
     fs::file_status status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw IoError(path + ": no such file");
     if (fs::is_directory(status)) throw IoError(path + ": is a directory, not a file");
+    // FIFOs, devices and sockets could block forever or never end: only regular files.
+    if (!fs::is_regular_file(status)) throw IoError(path + ": not a regular file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path + ": cannot open for reading");
     std::string data;

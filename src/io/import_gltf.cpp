@@ -397,7 +397,11 @@ void add_primitive(Scene& scene, const tinygltf::Model& model, const tinygltf::M
     }
 
     if (prim.mode == TINYGLTF_MODE_TRIANGLES) {
-        mesh.indices.assign(order.begin(), order.begin() + std::ptrdiff_t(order.size() / 3 * 3));
+        // The spec requires a multiple of 3; dropping the rest would load a different mesh.
+        if (order.size() % 3 != 0)
+            parse_error(ctx.file, what + ": " + std::to_string(order.size()) +
+                                      " indices for TRIANGLES is not a multiple of 3");
+        mesh.indices.assign(order.begin(), order.end());
     } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         for (std::size_t i = 2; i < order.size(); ++i) {  // alternate winding, glTF spec order
             if (i % 2 == 0) mesh.indices.insert(mesh.indices.end(), {order[i - 2], order[i - 1], order[i]});
@@ -451,6 +455,11 @@ Scene load_gltf(const std::string& path, bool binary) {
         parse_error(path, std::string("glTF: ") + e.what());
     }
     if (!ok) parse_error(path, "glTF: " + (err.empty() ? std::string("tinygltf failed") : err.substr(0, err.find('\n'))));
+
+    // A required extension we cannot decode (Draco, meshopt, quantization...) would load as
+    // garbage or nothing: refuse it by name.
+    for (const std::string& ext : model.extensionsRequired)
+        parse_error(path, "glTF: required extension '" + ext + "' is not supported");
 
     Scene scene;
     for (const tinygltf::Material& m : model.materials) scene.materials.push_back(convert_material(model, m, ctx));

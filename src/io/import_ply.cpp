@@ -217,6 +217,11 @@ void check_declared_size(const Header& header, std::size_t body_size, const std:
         std::uint64_t min_record = 0;
         for (const Property& p : el.properties)
             min_record += header.format == Format::ascii ? 2 : type_size(p.is_list ? p.count_type : p.type);
+        // An element without properties holds no data, yet walking its count would take forever.
+        if (el.properties.empty() && el.count > 0)
+            parse_error(file, el.header_line,
+                        "element '" + el.name + "' declares " + std::to_string(el.count) +
+                            " records but has no properties");
         if (min_record == 0) continue;
         // ascii: every value takes at least one character and one separator (the last may be EOF).
         if (el.count > (std::uint64_t(body_size) + 1) / min_record)

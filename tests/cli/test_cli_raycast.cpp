@@ -36,20 +36,21 @@ std::string raycast_occlusion(const std::string& rays, const std::string& out, c
     return read_bytes(out);
 }
 
-/// Same hit or miss, t within 1e-5 relative; the same triangle except on rare exact ties.
+/// Bit-identical records: every accelerator returns exactly brute force's answer (ties go to the
+/// lowest primitive id), so the .hits files must match byte for byte.
 void expect_same_hits(const std::vector<Hit>& expected, const std::vector<Hit>& actual, const std::string& what) {
     ASSERT_EQ(expected.size(), actual.size()) << what;
-    std::size_t other_prim = 0;
+    std::size_t differing = 0;
     for (std::size_t i = 0; i < expected.size(); ++i) {
-        ASSERT_EQ(expected[i].is_hit(), actual[i].is_hit()) << what << ": ray " << i;
-        if (!expected[i].is_hit()) {
-            EXPECT_TRUE(std::isinf(actual[i].t)) << what << ": ray " << i;
-            continue;
-        }
-        EXPECT_NEAR(expected[i].t, actual[i].t, 1e-5f * expected[i].t) << what << ": ray " << i;
-        if (expected[i].prim != actual[i].prim) ++other_prim;
+        const Hit& e = expected[i];
+        const Hit& a = actual[i];
+        const bool same = e.prim == a.prim && (e.t == a.t || (std::isinf(e.t) && std::isinf(a.t))) &&
+                          (!e.is_hit() || (e.u == a.u && e.v == a.v));
+        if (!same && ++differing <= 3)
+            ADD_FAILURE() << what << ": ray " << i << " expected prim " << e.prim << " t " << e.t << ", got prim "
+                          << a.prim << " t " << a.t;
     }
-    EXPECT_LE(other_prim, expected.size() / 200) << what << ": too many rays hit another triangle";
+    EXPECT_EQ(differing, 0u) << what;
 }
 
 class CliRaycast : public ::testing::Test {

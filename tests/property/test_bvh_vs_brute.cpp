@@ -179,21 +179,16 @@ void check_case(std::size_t ci, const BuildOptions& options) {
     const Reference& ref = reference(ci, options.triangle_test);
     Bvh bvh(c.triangles, options);
     check_structure(bvh, c.triangles, options.leaf_size, options.builder.find("sah") != std::string::npos);
-    std::size_t mismatches = 0, hits = 0;
+    std::size_t mismatches = 0, hits = 0, near_ties = 0;
     for (std::size_t i = 0; i < c.rays.size(); ++i) {
         const Ray& r = c.rays[i];
         const Hit got = bvh.intersect(r);
         const Hit& want = ref.hits[i];
-        bool ok = got.is_hit() == want.is_hit();
-        if (ok && want.is_hit()) {
-            ok = same_t(got.t, want.t);
-            if (ok && got.prim != want.prim) {
-                // Allowed only on an exact tie: the other triangle is hit at the same t.
-                BruteForce single(std::span<const Triangle>(&c.triangles[got.prim], 1), options.triangle_test);
-                const Hit h = single.intersect(r);
-                ok = h.is_hit() && same_t(h.t, want.t);
-            }
-        }
+        // Exact agreement: the BVH visits every box that could hold a hit at t <= the closest
+        // so far (conservative slab test) and breaks exact ties by the lowest primitive id, as
+        // brute force does, so prim, t, u and v must be bit-identical.
+        bool ok = got.prim == want.prim && (!want.is_hit() || (got.t == want.t && got.u == want.u && got.v == want.v));
+        if (!ok && got.is_hit() == want.is_hit() && want.is_hit() && same_t(got.t, want.t)) ++near_ties;
         TraversalCounters counters;
         const Hit counted = bvh.intersect_counted(r, counters);
         ok = ok && counted.prim == got.prim && counted.t == got.t;
@@ -212,7 +207,8 @@ void check_case(std::size_t ci, const BuildOptions& options) {
                           << want.prim << " t " << want.t << " got prim " << got.prim << " t " << got.t;
         }
     }
-    EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " of " << c.rays.size() << " rays differ";
+    EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " of " << c.rays.size() << " rays differ ("
+                              << near_ties << " of them hit another triangle at nearly the same t)";
     // A reference check that hits nothing proves little: the synthetic cases are built to be hit.
     if (c.name == "invalid_rays") {
         EXPECT_EQ(hits, 0u);

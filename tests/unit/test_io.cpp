@@ -2,6 +2,8 @@
 // exact geometry and primitive order of small synthetic files, and one test per bad input.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -487,6 +489,20 @@ TEST(IoPlyErrors, NoFaces) {
                                  "property float z\nend_header\n0 0 0\n");
     expect_load_error<ParseError>(dir + "/pts.ply", {"no triangles"});
 }
+TEST(IoPlyErrors, ElementWithoutPropertiesAndHugeCount) {
+    // Nothing to read per record, but walking 10^12 of them would never end.
+    std::string dir = temp_dir("io_ply_noprops");
+    std::string text = ascii_ply_header(3, 1);
+    text.insert(text.find("end_header"), "element junk 1000000000000\n");
+    write_file(dir + "/np.ply", text + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/np.ply", {"np.ply:", "junk", "no properties"});
+}
+TEST(IoErrors, NotARegularFile) {
+    std::string dir = temp_dir("io_fifo");
+    const std::string fifo = dir + "/pipe.obj";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    expect_load_error<IoError>(fifo, {"pipe.obj", "not a regular file"});
+}
 TEST(IoPlyErrors, ZeroFaces) {
     std::string dir = temp_dir("io_ply_zero_faces");
     write_file(dir + "/zero.ply", ascii_ply_header(3, 0) + "0 0 0\n1 0 0\n0 1 0\n");
@@ -718,6 +734,19 @@ TEST(IoGltfErrors, IndexOutOfRange) {
     std::string dir = temp_dir("io_gltf_oor");
     write_file(dir + "/oor.gltf", embedded_gltf(gltf_buffer(0, 4)));
     expect_load_error<ParseError>(dir + "/oor.gltf", {"index 4", "out of range"});
+}
+TEST(IoGltfErrors, IndexCountNotMultipleOfThree) {
+    std::string dir = temp_dir("io_gltf_idx3");
+    std::string json = replace(embedded_gltf(), R"("count": 6, "type": "SCALAR")", R"("count": 5, "type": "SCALAR")");
+    write_file(dir + "/idx.gltf", json);
+    expect_load_error<ParseError>(dir + "/idx.gltf", {"idx.gltf", "not a multiple of 3"});
+}
+TEST(IoGltfErrors, UnsupportedRequiredExtension) {
+    std::string dir = temp_dir("io_gltf_ext");
+    std::string json = replace(embedded_gltf(), R"("scene": 0,)",
+                               R"("scene": 0, "extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],)");
+    write_file(dir + "/ext.gltf", json);
+    expect_load_error<ParseError>(dir + "/ext.gltf", {"ext.gltf", "KHR_draco_mesh_compression", "not supported"});
 }
 TEST(IoGltfErrors, HugeAccessor) {
     std::string dir = temp_dir("io_gltf_huge");

@@ -114,15 +114,11 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
     const float magnitude = std::fabs(eu * az) + std::fabs(ev * bz) + std::fabs(ew * cz);
     if (!(magnitude <= 0x1p10f * std::fabs(t_scaled)))
         return detail::intersect_watertight_double(ray, w, tri, tmax, hit, /*inside_known=*/true);
-    // Compare t against [tmin, tmax] without dividing: multiply through by det.
-    if (det > 0.0f) {
-        if (t_scaled < ray.tmin * det || t_scaled > tmax * det) return false;
-    } else {
-        if (t_scaled > ray.tmin * det || t_scaled < tmax * det) return false;
-    }
+    // Decide on the rounded t itself, not on t_scaled against tmax * det: the two can round
+    // differently, and then an exact tie would be accepted or not depending on the order in
+    // which triangles are tested (brute force and the BVH must agree on ties).
     const float inv_det = 1.0f / det;
     const float t = t_scaled * inv_det;
-    // Guard against rounding of the products pushing t just outside the interval.
     if (!(t >= ray.tmin && t <= tmax)) return false;
     hit = {t, ev * inv_det, ew * inv_det};
     return true;

@@ -1,0 +1,96 @@
+// PNG through stb_image_write (libstb-dev), EXR through OpenEXR (libopenexr-dev). Both write a
+// temporary file next to the destination and rename it into place.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <vector>
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+
+#include "boxwood/core/error.h"
+#include "boxwood/io/image.h"
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBI_WRITE_NO_STDIO
+#define STB_IMAGE_WRITE_STATIC
+#include <stb/stb_image_write.h>
+
+namespace boxwood {
+
+namespace {
+
+/// A temporary name in the destination's folder (same file system, so rename is atomic).
+std::string temp_name(const std::string& path) {
+    std::random_device rd;
+    char suffix[32];
+    std::snprintf(suffix, sizeof suffix, ".tmp%08x", unsigned(rd()));
+    const std::filesystem::path p(path);
+    return (p.parent_path() / ("." + p.filename().string() + suffix)).string();
+}
+
+void commit(const std::string& temp, const std::string& path) {
+    std::error_code ec;
+    std::filesystem::rename(temp, path, ec);
+    if (ec) {
+        std::filesystem::remove(temp, ec);
+        throw IoError(path + ": cannot write image: " + ec.message());
+    }
+}
+
+void append_bytes(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<unsigned char>*>(context);
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    out->insert(out->end(), bytes, bytes + size);
+}
+
+}  // namespace
+
+void write_png(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb) {
+    if (width <= 0 || height <= 0 || rgb.size() != std::size_t(width) * std::size_t(height) * 3)
+        throw IoError(path + ": bad image size for PNG");
+    std::vector<unsigned char> bytes;
+    if (!stbi_write_png_to_func(append_bytes, &bytes, width, height, 3, rgb.data(), width * 3))
+        throw IoError(path + ": PNG encoding failed");
+    const std::string temp = temp_name(path);
+    std::FILE* f = std::fopen(temp.c_str(), "wb");
+    if (!f) throw IoError(path + ": cannot write image: " + std::strerror(errno));
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    if (std::fclose(f) != 0 || !ok) {
+        std::remove(temp.c_str());
+        throw IoError(path + ": cannot write image (disk full?)");
+    }
+    commit(temp, path);
+}
+
+void write_exr(const std::string& path, int width, int height, const std::vector<ImageChannel>& channels) {
+    const std::string temp = temp_name(path);
+    try {
+        Imf::Header header(width, height);
+        header.compression() = Imf::ZIP_COMPRESSION;
+        Imf::FrameBuffer frame;
+        for (const ImageChannel& c : channels) {
+            if (c.values.size() != std::size_t(width) * std::size_t(height))
+                throw IoError(path + ": channel " + c.name + " has the wrong size");
+            header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
+            frame.insert(c.name, Imf::Slice(Imf::FLOAT, (char*)c.values.data(), sizeof(float),
+                                            sizeof(float) * std::size_t(width)));
+        }
+        Imf::OutputFile file(temp.c_str(), header);
+        file.setFrameBuffer(frame);
+        file.writePixels(height);
+    } catch (const IoError&) {
+        throw;
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
+        throw IoError(path + ": cannot write image: " + e.what());
+    }
+    commit(temp, path);
+}
+
+}  // namespace boxwood

@@ -1,0 +1,123 @@
+#include "boxwood/render/renderer.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include <unistd.h>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "boxwood/core/error.h"
+
+namespace boxwood::render {
+
+namespace {
+constexpr double bytes_per_pixel = 3 * 4 + 4 + 1 + 3 + 3 * 4;  // film, variance, done flag, PNG, EXR planes
+
+double physical_memory_bytes() {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? double(pages) * double(page) : 64.0 * (1ull << 30);
+}
+}  // namespace
+
+void RenderOptions::validate() const {
+    if (width < 1) throw InvalidArgument("--width " + std::to_string(width) + ": must be >= 1");
+    if (height < 1) throw InvalidArgument("--height " + std::to_string(height) + ": must be >= 1");
+    if (spp < 1) throw InvalidArgument("--spp " + std::to_string(spp) + ": must be >= 1");
+    if (threads < 0) throw InvalidArgument("--threads " + std::to_string(threads) + ": must be >= 0");
+    const double need = double(width) * double(height) * bytes_per_pixel;
+    const double have = physical_memory_bytes();
+    if (need > 0.5 * have || width > (1 << 20) || height > (1 << 20)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "--width %d --height %d: the image needs %.1f GiB, more than half of this machine's %.1f GiB",
+                      width, height, need / double(1ull << 30), have / double(1ull << 30));
+        throw InvalidArgument(buf);
+    }
+}
+
+int tile_count(const RenderOptions& o) {
+    const int tx = (o.width + o.tile_size - 1) / o.tile_size, ty = (o.height + o.tile_size - 1) / o.tile_size;
+    return tx * ty;
+}
+
+Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integrator& integrator,
+            const RenderOptions& options, RenderStats* stats, const RenderControl& control) {
+    options.validate();
+    const auto start = std::chrono::steady_clock::now();
+    const std::unique_ptr<Sampler> prototype = make_sampler(options.sampler, options.spp, options.seed, options.rng);
+    const int spp = prototype->samples_per_pixel();
+    Film film(options.width, options.height, options.variance);
+    const int ts = options.tile_size;
+    const int tiles_x = (options.width + ts - 1) / ts;
+    const int tiles = tile_count(options);
+    std::atomic<int> tiles_done{0};
+    std::atomic<bool> cancelled{false};
+    tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
+
+    const auto render_tile = [&](int tile) {
+        if (cancelled.load(std::memory_order_relaxed)) return;
+        const std::unique_ptr<Sampler> sampler = prototype->clone();
+        std::uint64_t& rays = ray_counts.local();
+        const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
+        const int x1 = std::min(x0 + ts, options.width), y1 = std::min(y0 + ts, options.height);
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+                    cancelled = true;
+                    return;
+                }
+                // Box filter: the pixel value is the plain mean of its samples, summed in
+                // sample order so the result does not depend on scheduling.
+                double sum[3] = {0, 0, 0}, lum_sum = 0, lum_sq = 0;
+                for (int i = 0; i < spp; ++i) {
+                    sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
+                    const Vec2f film_sample = sampler->next_2d();
+                    const Vec2f lens_sample = sampler->next_2d();
+                    const Ray ray = camera.generate_ray(float(x) + film_sample.x, float(y) + film_sample.y, lens_sample);
+                    Vec3 value = integrator.li(ray, *sampler, rays);
+                    if (!is_finite(value)) value = {};  // a NaN/inf sample is dropped (counted as 0)
+                    sum[0] += value.x;
+                    sum[1] += value.y;
+                    sum[2] += value.z;
+                    const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
+                    lum_sum += lum;
+                    lum_sq += lum * lum;
+                }
+                const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
+                for (int c = 0; c < 3; ++c) film.rgb[3 * p + std::size_t(c)] = float(sum[c] / spp);
+                if (!film.variance.empty() && spp > 1) {
+                    const double mean = lum_sum / spp;
+                    const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
+                    film.variance[p] = float(sample_var / spp);
+                }
+                film.done[p] = 1;
+            }
+        tiles_done.fetch_add(1, std::memory_order_relaxed);
+        if (control.tiles_done) control.tiles_done->fetch_add(1, std::memory_order_relaxed);
+    };
+
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1),
+                          [&](const tbb::blocked_range<int>& r) {
+                              for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+                          },
+                          tbb::simple_partitioner());
+    });
+
+    if (stats) {
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->rays = 0;
+        for (std::uint64_t c : ray_counts) stats->rays += c;
+        stats->tiles_done = tiles_done.load();
+        stats->tiles_total = tiles;
+        stats->complete = !cancelled.load() && tiles_done.load() == tiles;
+        stats->spp = spp;
+    }
+    return film;
+}
+
+}  // namespace boxwood::render

@@ -1,0 +1,207 @@
+// `boxwood bench`: a tiny run is a smoke test of the whole harness (it must agree with brute
+// force and emit the JSON of DESIGN.md s.5, checked field by field), plus the table, ray files,
+// synthetic build-only runs and bad usage. Small images and --reps 1 keep it to seconds.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_support.h"
+
+namespace boxwood::test {
+namespace {
+
+const char* tiny = " --width 64 --height 48 --reps 1 --warmup 0 --check-rays 300 --threads 1,2 -q";
+
+nlohmann::json bench_json(const std::string& args) {
+    const CliResult r = run_cli("bench " + args + " --json");
+    EXPECT_EQ(r.status, 0) << args << "\n" << r.err;
+    nlohmann::json j;
+    // parse() refuses trailing content: stdout holds exactly one JSON object.
+    EXPECT_NO_THROW(j = nlohmann::json::parse(r.out)) << "stdout:\n" << r.out;
+    EXPECT_TRUE(j.is_object());
+    return j;
+}
+
+bool is_count(const nlohmann::json& j) { return j.is_number_integer() && j.get<long long>() >= 0; }
+
+/// The DESIGN.md s.5 fields of one row, and the checks the harness promises.
+void expect_row(const nlohmann::json& row, const std::set<std::string>& workloads) {
+    SCOPED_TRACE(row.dump());
+    ASSERT_TRUE(row.is_object());
+    for (const char* key : {"system", "accel", "builder", "kernel", "status"})
+        ASSERT_TRUE(row.contains(key) && row[key].is_string()) << key;
+    EXPECT_TRUE(row["system"] == "boxwood" || row["system"] == "embree");
+    ASSERT_TRUE(row.contains("threads") && row["threads"].is_number_integer());
+    EXPECT_GE(row["threads"].get<int>(), 1);
+    ASSERT_TRUE(row.contains("build_ms") && row["build_ms"].is_number());
+    EXPECT_GE(row["build_ms"].get<double>(), 0.0);
+    EXPECT_EQ(row["status"], "ok");
+    ASSERT_TRUE(row.contains("mrays_per_s") && row["mrays_per_s"].is_object());
+    const std::string kernel = row["kernel"];
+    EXPECT_TRUE(kernel == "single" || kernel == "recursive" || kernel == "packet16") << kernel;
+    for (const auto& [name, value] : row["mrays_per_s"].items()) {
+        EXPECT_TRUE(workloads.count(name)) << name;
+        ASSERT_TRUE(value.is_number()) << name;
+        EXPECT_GT(value.get<double>(), 0.0) << name;
+        EXPECT_LE(row["mrays_per_s_min"][name].get<double>(), value.get<double>());
+        EXPECT_GE(row["mrays_per_s_max"][name].get<double>(), value.get<double>());
+    }
+    // Packets run closest-hit primary (or file) rays only; every other row runs every workload.
+    if (kernel == "packet16") {
+        EXPECT_EQ(row["mrays_per_s"].size(), 1u);
+        EXPECT_TRUE(row["mrays_per_s"].contains("primary") || row["mrays_per_s"].contains("file"));
+    } else {
+        EXPECT_EQ(row["mrays_per_s"].size(), workloads.size());
+    }
+    // Checked against brute force: nothing wrong on any workload it ran.
+    ASSERT_TRUE(row.contains("check"));
+    for (const auto& [name, c] : row["check"].items()) {
+        EXPECT_EQ(c["status"], "ok") << name;
+        EXPECT_EQ(c["wrong"], 0) << name;
+        EXPECT_GT(c["rays"].get<int>(), 0) << name;
+        EXPECT_EQ(c["agree"].get<int>() + c["tolerated"].get<int>(), c["rays"].get<int>()) << name;
+    }
+    if (row["system"] == "boxwood") {
+        EXPECT_TRUE(row.contains("sah_cost") && row["sah_cost"].is_number());
+        EXPECT_TRUE(row.contains("bytes") && is_count(row["bytes"]));
+        if (row["accel"] == "bvh") {
+            EXPECT_TRUE(row.contains("order") && row["order"].is_string());
+            ASSERT_TRUE(row.contains("counts"));
+            for (const auto& [name, c] : row["counts"].items()) {
+                EXPECT_GT(c["nodes_per_ray"].get<double>(), 0.0) << name;
+                EXPECT_GE(c["triangles_per_ray"].get<double>(), 0.0) << name;
+            }
+        }
+    }
+}
+
+/// Top-level fields every report carries.
+void expect_report(const nlohmann::json& j) {
+    for (const char* key : {"scene", "triangles", "results", "machine", "build", "embree", "reps", "threads"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_TRUE(j["results"].is_array());
+    EXPECT_TRUE(j["build"]["git_commit"].is_string());
+    EXPECT_TRUE(j["build"]["compiler"].is_string());
+    EXPECT_TRUE(j["build"]["flags"].is_string());
+    EXPECT_TRUE(j["machine"]["cpu"].is_string());
+}
+
+TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
+    const nlohmann::json j = bench_json(quoted(scene_path("suzanne.obj")) + " --vs embree --builder all" + tiny);
+    expect_report(j);
+    EXPECT_EQ(j["triangles"], 968);
+    EXPECT_EQ(j["workloads"]["primary"]["rays"], 64 * 48);
+    EXPECT_GT(j["workloads"]["diffuse"]["rays"].get<int>(), 0);
+    EXPECT_EQ(j["workloads"]["diffuse"]["rays"], j["workloads"]["shadow"]["rays"]);
+    EXPECT_EQ(j["camera"]["source"], "cameras.json (suzanne)");
+    const std::set<std::string> workloads{"primary", "diffuse", "shadow"};
+    std::set<std::string> kernels, builders, orders;
+    int embree_rows = 0;
+    std::set<int> threads;
+    for (const auto& row : j["results"]) {
+        expect_row(row, workloads);
+        kernels.insert(row["kernel"].get<std::string>());
+        threads.insert(row["threads"].get<int>());
+        if (row["system"] == "embree") {
+            ++embree_rows;
+        } else {
+            builders.insert(row["builder"].get<std::string>());
+            orders.insert(row["order"].get<std::string>());
+            if (j["embree"]["available"].get<bool>()) EXPECT_TRUE(row.contains("ratio_to_embree"));
+        }
+    }
+    EXPECT_EQ(builders.size(), 4u);
+    EXPECT_EQ(orders, (std::set<std::string>{"distance", "split-axis-sign", "centroid-axis"}));
+    EXPECT_TRUE(kernels.count("single") && kernels.count("recursive"));
+    EXPECT_EQ(threads, (std::set<int>{1, 2}));
+    if (j["embree"]["available"].get<bool>()) {
+        EXPECT_EQ(embree_rows, 4);  // single + packet16, on 1 and 2 threads
+        EXPECT_TRUE(kernels.count("packet16"));
+    } else {
+        EXPECT_EQ(embree_rows, 0);
+        EXPECT_FALSE(j["notes"].empty());  // says it was built without Embree
+    }
+}
+
+TEST(CliBench, BunnyWithBruteForceSampled) {
+    const nlohmann::json j =
+        bench_json(quoted(scene_path("stanford_bunny.obj")) + " --vs embree --accel all --variants none" + tiny);
+    expect_report(j);
+    EXPECT_EQ(j["triangles"], 69451);
+    bool brute = false;
+    for (const auto& row : j["results"]) {
+        expect_row(row, {"primary", "diffuse", "shadow"});
+        if (row["accel"] == "brute") {
+            brute = true;
+            EXPECT_TRUE(row.contains("sampled_rays"));  // timed on a sample only
+        }
+        if (row.contains("agreement"))
+            for (const auto& [name, a] : row["agreement"].items()) EXPECT_GE(a.get<double>(), 0.99) << name;
+    }
+    EXPECT_TRUE(brute);
+}
+
+TEST(CliBench, TableNamesTheSystems) {
+    const CliResult r = run_cli("bench " + quoted(scene_path("suzanne.obj")) + " --vs embree --variants none" + tiny);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("boxwood"), std::string::npos);
+    EXPECT_NE(r.out.find("Mrays/s"), std::string::npos);
+    EXPECT_NE(r.out.find("embree"), std::string::npos);  // a row, or the built-without note
+}
+
+TEST(CliBench, RayFileIsWorkloadFile) {
+    const std::string dir = temp_dir("CliBench_RayFile");
+    const std::string rays = dir + "/primary.rays";
+    write_rays_file(rays, camera_rays({-2.494f, 1.6f, 7.6f}, {-2.494f, 1.252f, 4.104f}, {0, 1, 0}, 40.0f, 32, 24));
+    for (const char* any_hit : {"", " --any-hit"}) {
+        const nlohmann::json j = bench_json(quoted(scene_path("suzanne.obj")) + " --rays " + quoted(rays) + any_hit +
+                                            " --vs embree --variants none" + tiny);
+        EXPECT_EQ(j["workloads"]["file"]["rays"], 32 * 24);
+        for (const auto& row : j["results"]) {
+            if (row["kernel"] == "packet16" && *any_hit) {
+                EXPECT_TRUE(row["mrays_per_s"].empty());
+                continue;
+            }
+            expect_row(row, {"file"});
+            EXPECT_TRUE(row["mrays_per_s"].contains("file"));
+        }
+    }
+}
+
+TEST(CliBench, SyntheticBuildOnly) {
+    const nlohmann::json j = bench_json("--synthetic 2000 --build-only --builder all --variants none --vs embree"
+                                        " --threads 1 -q");
+    EXPECT_EQ(j["triangles"], 2000);
+    EXPECT_EQ(j["scene"], "synthetic-2000");
+    for (const auto& row : j["results"]) {
+        EXPECT_GE(row["build_ms"].get<double>(), 0.0);
+        EXPECT_TRUE(row["mrays_per_s"].empty());
+    }
+}
+
+TEST(CliBench, BadUsageExitsTwo) {
+    const std::string suzanne = quoted(scene_path("suzanne.obj"));
+    for (const std::string args :
+         {"--accel foo", "--builder nope", "--builder binned-sah,nope", "--threads -1", "--threads x",
+          "--reps 0", "--vs optix", "--any-hit", "--width 0", "--variants some", "--no-such-option",
+          "--eye 1,2,3", "--leaf-size 0", "--light 1,2", "--fov 200", "--warmup -1"}) {
+        const CliResult r = run_cli("bench " + suzanne + " " + args + " -q");
+        EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+        EXPECT_TRUE(is_one_line(r.err)) << args << "\n" << r.err;
+        EXPECT_TRUE(r.out.empty()) << args;
+    }
+}
+
+TEST(CliBench, MissingSceneExitsOne) {
+    const CliResult r = run_cli("bench /no/such/scene.obj --json -q");
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("/no/such/scene.obj"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+}
+
+}  // namespace
+}  // namespace boxwood::test
