@@ -29,9 +29,7 @@ add_subdirectory(src/geometry)
 add_subdirectory(src/accel)
 add_subdirectory(src/io)
 add_subdirectory(src/render)
-if(EXISTS ${PROJECT_SOURCE_DIR}/bench/harness/CMakeLists.txt)
-  add_subdirectory(bench/harness)  # the side-by-side harness behind `boxwood bench`
-endif()
+add_subdirectory(bench/harness)  # the side-by-side harness behind `boxwood bench`
 add_subdirectory(tools)
 
 if(BOXWOOD_BUILD_TESTS)

@@ -91,7 +91,9 @@ double time_rays(const Accel& accel, const std::vector<Ray>& rays, int reps) {
 
 int main(int argc, char** argv) {
     if (argc < 5) {
-        std::fprintf(stderr, "usage: bvh_report SCENE EYE TARGET FOV [WIDTH HEIGHT] [--reps N]\n");
+        std::fprintf(stderr,
+                     "usage: bvh_report SCENE EYE_X,Y,Z TARGET_X,Y,Z FOV_DEG [WIDTH HEIGHT] [--reps N] [--fast]\n"
+                     "                  [--triangle-test watertight|moller-trumbore] [--leaf-size N]\n");
         return 2;
     }
     int w = 1024, h = 1024, reps = 5;
@@ -99,12 +101,40 @@ int main(int argc, char** argv) {
     TriangleTest test = TriangleTest::watertight;
     int leaf_size = 4;
     std::vector<std::string> rest(argv + 5, argv + argc);
+    // Whole-string positive integers only: a typo must not run with a silently wrong value.
+    auto positive = [](const std::string& text, const char* what) {
+        std::size_t used = 0;
+        int value = 0;
+        try {
+            value = std::stoi(text, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used != text.size() || value < 1) {
+            std::fprintf(stderr, "bvh_report: %s: expected a positive integer, got '%s'\n", what, text.c_str());
+            std::exit(2);
+        }
+        return value;
+    };
     for (std::size_t i = 0; i < rest.size(); ++i) {
-        if (rest[i] == "--reps" && i + 1 < rest.size()) reps = std::stoi(rest[++i]);
+        if (rest[i] == "--reps" && i + 1 < rest.size()) reps = positive(rest[++i], "--reps");
         else if (rest[i] == "--fast") fast_only = true;
-        else if (rest[i] == "--triangle-test" && i + 1 < rest.size()) test = parse_triangle_test(rest[++i]);
-        else if (rest[i] == "--leaf-size" && i + 1 < rest.size()) leaf_size = std::stoi(rest[++i]);
-        else if (i + 1 < rest.size()) { w = std::stoi(rest[i]); h = std::stoi(rest[++i]); }
+        else if (rest[i] == "--triangle-test" && i + 1 < rest.size()) {
+            try {
+                test = parse_triangle_test(rest[++i]);
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "bvh_report: --triangle-test: %s\n", e.what());
+                return 2;
+            }
+        }
+        else if (rest[i] == "--leaf-size" && i + 1 < rest.size()) leaf_size = positive(rest[++i], "--leaf-size");
+        else if (i + 1 < rest.size() && rest[i][0] != '-') {
+            w = positive(rest[i], "WIDTH");
+            h = positive(rest[++i], "HEIGHT");
+        } else {
+            std::fprintf(stderr, "bvh_report: unknown or incomplete argument '%s'\n", rest[i].c_str());
+            return 2;
+        }
     }
     try {
         const Scene scene = load_scene(argv[1]);

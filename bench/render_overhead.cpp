@@ -7,7 +7,8 @@
 //   render_overhead [SCENE [EYE_X,Y,Z TARGET_X,Y,Z FOV_DEG]] [--width W] [--height H] [--reps N]
 //                   [--integrator depth|normals] [--builder NAME] [--threads N]
 // With no SCENE: ../shared/scenes/stanford_bunny.obj with its cameras.json camera, 1280x960.
-// Overhead = render time / raw time - 1 (also shown as the throughput lost, 1 - render/raw).
+// Overhead = render time / raw time - 1, the median over N alternating (raw, render) pairs, in
+// wall time and in process CPU time (steadier when other jobs share the cores).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <time.h>
 
 #include "boxwood/io/import.h"
 #include "boxwood/render/renderer.h"
@@ -45,6 +48,14 @@ Vec3 parse_vec(const char* s) {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// CPU time of the whole process (all threads): on a machine shared with other jobs, waiting
+/// for a core is not counted, so the 1-thread comparison is steadier than wall time.
+double cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 double median(std::vector<double> v) {
@@ -152,29 +163,34 @@ int main(int argc, char** argv) {
                     build.builder.c_str(), to_string(kind).c_str(), reps);
     }
 
-    std::printf("%-8s %12s %12s %12s %10s %10s\n", "threads", "raw Mrays/s", "render", "raw ms", "render ms",
-                "overhead");
+    std::printf("%-8s %12s %12s %10s %10s %10s %12s\n", "threads", "raw Mrays/s", "render", "raw ms",
+                "render ms", "overhead", "cpu overhead");
     std::vector<int> thread_counts = {1};
     if (all > 1) thread_counts.push_back(all);
     for (int threads : thread_counts) {
         options.threads = threads;
-        std::vector<double> raw, ren;
-        for (int r = 0; r < reps + 1; ++r) {  // the first round warms up and is not counted
+        std::vector<double> raw, ren, ratio, cpu_ratio;
+        for (int r = 0; r < reps + 1; ++r) {  // raw and render alternate; the first round warms up
             auto t0 = std::chrono::steady_clock::now();
+            double c0 = cpu_seconds();
             rs.accel->intersect_batch(rays, hits, threads);
-            const double tr = seconds_since(t0);
+            const double tr = seconds_since(t0), cr = cpu_seconds() - c0;
             t0 = std::chrono::steady_clock::now();
+            c0 = cpu_seconds();
             const Film film = boxwood::render::render(rs, camera, *integrator, options);
-            const double tf = seconds_since(t0);
+            const double tf = seconds_since(t0), cf = cpu_seconds() - c0;
             if (film.rgb.empty()) return 1;
             if (r == 0) continue;
             raw.push_back(tr);
             ren.push_back(tf);
+            ratio.push_back(tf / tr);
+            cpu_ratio.push_back(cf / cr);
         }
         const double mr = median(raw), mf = median(ren);
-        std::printf("%-8d %12.3f %12.3f %12.1f %10.1f %9.1f%%   (throughput lost %.1f%%)\n", threads,
-                    double(n) / mr * 1e-6, double(n) / mf * 1e-6, mr * 1e3, mf * 1e3, (mf / mr - 1.0) * 100.0,
-                    (1.0 - mr / mf) * 100.0);
+        // Overhead = render time / raw time - 1, the median over the alternating pairs.
+        std::printf("%-8d %12.3f %12.3f %10.1f %10.1f %9.1f%% %11.1f%%\n", threads, double(n) / mr * 1e-6,
+                    double(n) / mf * 1e-6, mr * 1e3, mf * 1e3, (median(ratio) - 1.0) * 100.0,
+                    (median(cpu_ratio) - 1.0) * 100.0);
     }
     return 0;
 }

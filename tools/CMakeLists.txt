@@ -3,10 +3,5 @@
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(boxwood main.cpp cli_common.cpp ${command_sources})
 target_link_libraries(boxwood PRIVATE
-  boxwood_accel boxwood_io boxwood_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
-# Optional modules link in when their folders exist (render, the benchmark harness).
-foreach(module boxwood_render boxwood_bench_harness)
-  if(TARGET ${module})
-    target_link_libraries(boxwood PRIVATE ${module})
-  endif()
-endforeach()
+  boxwood_accel boxwood_io boxwood_render boxwood_bench_harness boxwood_warnings
+  CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -56,6 +56,8 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     std::atomic<int> tiles_done{0};
     std::atomic<bool> cancelled{false};
     tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
+    const bool thin_lens = camera.params().aperture > 0.0f;  // generate_ray reads the lens sample
+    const bool keep_variance = !film.variance.empty() && spp > 1;
 
     const auto render_tile = [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -75,20 +77,25 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                 for (int i = 0; i < spp; ++i) {
                     sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
                     const Vec2f film_sample = sampler->next_2d();
-                    const Vec2f lens_sample = sampler->next_2d();
+                    Vec2f lens_sample;
+                    if (thin_lens) lens_sample = sampler->next_2d();
+                    else sampler->skip_2d();  // a pinhole ignores it; later dimensions are unchanged
                     const Ray ray = camera.generate_ray(float(x) + film_sample.x, float(y) + film_sample.y, lens_sample);
                     Vec3 value = integrator.li(ray, *sampler, rays);
                     if (!is_finite(value)) value = {};  // a NaN/inf sample is dropped (counted as 0)
                     sum[0] += value.x;
                     sum[1] += value.y;
                     sum[2] += value.z;
-                    const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
-                    lum_sum += lum;
-                    lum_sq += lum * lum;
+                    if (keep_variance) {
+                        const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
+                        lum_sum += lum;
+                        lum_sq += lum * lum;
+                    }
                 }
                 const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
-                for (int c = 0; c < 3; ++c) film.rgb[3 * p + std::size_t(c)] = float(sum[c] / spp);
-                if (!film.variance.empty() && spp > 1) {
+                for (int c = 0; c < 3; ++c)
+                    film.rgb[3 * p + std::size_t(c)] = float(spp == 1 ? sum[c] : sum[c] / spp);
+                if (keep_variance) {
                     const double mean = lum_sum / spp;
                     const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
                     film.variance[p] = float(sample_var / spp);

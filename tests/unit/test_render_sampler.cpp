@@ -164,7 +164,9 @@ TEST(Sampler, DimensionsAreDecorrelated) {
         const auto q0 = points(*s, 3, 2, 0);
         int same = 0;
         for (std::size_t i = 0; i < d0.size(); ++i) same += d0[i].x == q0[i].x && d0[i].y == q0[i].y;
-        if (name != "uniform") EXPECT_LT(same, 2) << name;
+        if (name != "uniform") {
+            EXPECT_LT(same, 2) << name;
+        }
     }
 }
 

@@ -71,18 +71,8 @@ ThinLensCamera::ThinLensCamera(const CameraParams& params, int width, int height
     inv_height_ = 1.0f / float(height);
 }
 
-Ray ThinLensCamera::pinhole_ray(float px, float py) const {
-    const float sx = (2.0f * px * inv_width_ - 1.0f) * half_width_;
-    const float sy = (1.0f - 2.0f * py * inv_height_) * half_height_;  // row 0 at the top
-    Ray ray;
-    ray.org = params_.eye;
-    ray.dir = normalize(forward_ + right_ * sx + up_ * sy);
-    return ray;
-}
-
-Ray ThinLensCamera::generate_ray(float px, float py, Vec2f lens) const {
+Ray ThinLensCamera::thin_lens_ray(float px, float py, Vec2f lens) const {
     Ray ray = pinhole_ray(px, py);
-    if (params_.aperture <= 0.0f) return ray;
     // The point this pixel sample keeps sharp: on the focal plane (distance along the axis)
     // or on the focal sphere (distance along the ray).
     const float t_focus = params_.focus_surface == FocusSurface::plane ? focus_distance_ / dot(ray.dir, forward_)

@@ -147,7 +147,7 @@ struct Pcg32 {
 template <typename Engine>
 class StreamRandom final : public Sampler {
 public:
-    StreamRandom(int spp, std::uint64_t seed) : Sampler(spp, seed) {}
+    StreamRandom(int spp, std::uint64_t seed) : Sampler(spp, seed, true) {}
     std::unique_ptr<Sampler> clone() const override { return std::make_unique<StreamRandom>(*this); }
     void start(std::uint32_t x, std::uint32_t y, std::uint32_t index) override {
         const bool new_pixel = !started_ || x != x_ || y != y_ || index <= index_;
@@ -178,6 +178,10 @@ public:
     }
     std::unique_ptr<Sampler> clone() const override { return std::make_unique<Uniform>(*this); }
     Vec2f sample_2d(std::uint32_t dimension) override {
+        if (dimension == 0 && !jitter_) {  // the pixel's own grid needs no hash
+            const double x = (index_ % n_ + 0.5) / n_, y = (index_ / n_ + 0.5) / n_;
+            return {unit(x), unit(y)};
+        }
         const std::uint64_t k = key(dimension);
         const std::uint32_t cell = padded_index(index_, dimension, spp_, k);
         const double cx = cell % n_, cy = cell / n_;
@@ -264,9 +268,13 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::uint64_t Sampler::key(std::uint32_t dimension) const {
-    return mix64(mix64(seed_ ^ mix64((std::uint64_t(x_) << 32) | y_)) + dimension);
+void Sampler::set_pixel(std::uint32_t x, std::uint32_t y) {
+    x_ = x;
+    y_ = y;
+    pixel_key_ = mix64(seed_ ^ mix64((std::uint64_t(x) << 32) | y));
 }
+
+std::uint64_t Sampler::key(std::uint32_t dimension) const { return mix64(pixel_key_ + dimension); }
 
 std::vector<std::string> sampler_names() {
     return {"random", "uniform", "stratified", "halton", "hammersley", "sobol", "r2"};

@@ -45,15 +45,27 @@ public:
     /// The primary ray through film position (px, py) in pixel units (pixel (x, y) covers
     /// [x, x+1) x [y, y+1)), leaving the lens at concentric_disk(lens). Unit direction, so t is
     /// a distance; tmin = 0.
-    Ray generate_ray(float px, float py, Vec2f lens) const;
+    Ray generate_ray(float px, float py, Vec2f lens) const {
+        if (params_.aperture <= 0.0f) return pinhole_ray(px, py);  // inline: the per-sample fast path
+        return thin_lens_ray(px, py, lens);
+    }
     /// The pinhole ray (lens centre) through film position (px, py).
-    Ray pinhole_ray(float px, float py) const;
+    Ray pinhole_ray(float px, float py) const {
+        const float sx = (2.0f * px * inv_width_ - 1.0f) * half_width_;
+        const float sy = (1.0f - 2.0f * py * inv_height_) * half_height_;  // row 0 at the top
+        Ray ray;
+        ray.org = params_.eye;
+        ray.dir = normalize(forward_ + right_ * sx + up_ * sy);
+        return ray;
+    }
 
     const CameraParams& params() const { return params_; }
     float focus_distance() const { return focus_distance_; }
     Vec3 forward() const { return forward_; }
 
 private:
+    Ray thin_lens_ray(float px, float py, Vec2f lens) const;
+
     CameraParams params_;
     float focus_distance_;
     Vec3 forward_, right_, up_;  ///< orthonormal camera frame

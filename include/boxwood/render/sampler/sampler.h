@@ -52,8 +52,7 @@ public:
 
     /// Begins sample `index` (0 <= index < spp) of pixel (x, y); resets the dimension counter.
     virtual void start(std::uint32_t x, std::uint32_t y, std::uint32_t index) {
-        x_ = x;
-        y_ = y;
+        if (x != x_ || y != y_) set_pixel(x, y);  // the pixel's hash is computed once per pixel
         index_ = index;
         dimension_ = 0;
     }
@@ -61,18 +60,31 @@ public:
     Vec2f next_2d() { return sample_2d(dimension_++); }
     /// One value: the x of the next 2-D dimension.
     float next_1d() { return next_2d().x; }
+    /// Advances past a dimension whose value is not needed (e.g. the lens of a pinhole camera):
+    /// free for the stateless patterns; the stream engines still draw it, so every later
+    /// dimension gets the value it would have had.
+    void skip_2d() {
+        if (in_order_) (void)sample_2d(dimension_);
+        ++dimension_;
+    }
 
     /// The point of 2-D dimension `dimension` for the current pixel and index (dimension 0 =
     /// position in the pixel). Pure for the stateless patterns.
     virtual Vec2f sample_2d(std::uint32_t dimension) = 0;
 
 protected:
-    Sampler(int spp, std::uint64_t seed) : spp_(spp), seed_(seed) {}
+    Sampler(int spp, std::uint64_t seed, bool in_order = false) : spp_(spp), seed_(seed), in_order_(in_order) {
+        set_pixel(0, 0);
+    }
     /// A 64-bit key of (seed, pixel, dimension) for scrambles and shuffles.
     std::uint64_t key(std::uint32_t dimension) const;
+    /// Sets the current pixel and its hash (the part of key() that does not depend on the dimension).
+    void set_pixel(std::uint32_t x, std::uint32_t y);
 
     int spp_;
     std::uint64_t seed_;
+    bool in_order_;               ///< values are drawn from a stream in order (pcg, mt19937)
+    std::uint64_t pixel_key_ = 0; ///< hash of (seed, x_, y_)
     std::uint32_t x_ = 0, y_ = 0, index_ = 0, dimension_ = 0;
 };
 
