@@ -8,6 +8,9 @@ endif()
 # g++ contracts a*b - c*d into an FMA by default in C++, which breaks the antisymmetry of the
 # watertight test's edge functions: rays then leak through shared edges (tests/unit/test_triangle.cpp).
 target_compile_options(boxwood_warnings INTERFACE -ffp-contract=off)
+# sqrt need not set errno: without this every std::sqrt carries a branch to the libm call.
+# Results are unchanged (unlike -ffast-math, which we never use).
+target_compile_options(boxwood_warnings INTERFACE -fno-math-errno)
 if(BOXWOOD_NATIVE)
   # Build for this machine's ISA. No -ffast-math anywhere: traversal relies on IEEE inf/NaN rules.
   target_compile_options(boxwood_warnings INTERFACE -march=native)

@@ -110,7 +110,9 @@ TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
         } else {
             builders.insert(row["builder"].get<std::string>());
             orders.insert(row["order"].get<std::string>());
-            if (j["embree"]["available"].get<bool>()) EXPECT_TRUE(row.contains("ratio_to_embree"));
+            if (j["embree"]["available"].get<bool>()) {
+                EXPECT_TRUE(row.contains("ratio_to_embree"));
+            }
         }
     }
     EXPECT_EQ(builders.size(), 4u);
@@ -138,8 +140,11 @@ TEST(CliBench, BunnyWithBruteForceSampled) {
             brute = true;
             EXPECT_TRUE(row.contains("sampled_rays"));  // timed on a sample only
         }
-        if (row.contains("agreement"))
-            for (const auto& [name, a] : row["agreement"].items()) EXPECT_GE(a.get<double>(), 0.99) << name;
+        if (row.contains("agreement")) {
+            for (const auto& [name, a] : row["agreement"].items()) {
+                EXPECT_GE(a.get<double>(), 0.99) << name;
+            }
+        }
     }
     EXPECT_TRUE(brute);
 }

@@ -72,7 +72,9 @@ TEST(CliRender, EveryIntegratorAndSamplerRuns) {
         const CliResult r = run_cli(std::string("render --integrator ") + integrator + " -o " + quoted(dir + "/i.png") +
                                     " --width 24 --height 18 --spp 1");
         EXPECT_EQ(r.status, 0) << integrator << r.err;
-        if (std::string(integrator) == "heatmap") EXPECT_NE(r.err.find("heatmap scale"), std::string::npos) << r.err;
+        if (std::string(integrator) == "heatmap") {
+            EXPECT_NE(r.err.find("heatmap scale"), std::string::npos) << r.err;
+        }
     }
     for (const char* sampler : {"random", "uniform", "stratified", "halton", "hammersley", "sobol", "r2"}) {
         const CliResult r = run_cli(std::string("render --sampler ") + sampler + " -o " + quoted(dir + "/s.png") + tiny);
