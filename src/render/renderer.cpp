@@ -58,6 +58,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
     const bool thin_lens = camera.params().aperture > 0.0f;  // generate_ray reads the lens sample
     const bool keep_variance = !film.variance.empty() && spp > 1;
+    const bool lookahead = !thin_lens && !prototype->in_order();
 
     const auto render_tile = [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -65,6 +66,19 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
         std::uint64_t& rays = ray_counts.local();
         const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
         const int x1 = std::min(x0 + ts, options.width), y1 = std::min(y0 + ts, options.height);
+        // Lookahead: with a pinhole camera and a stateless pattern, the camera ray of the next
+        // sample is generated (by a second sampler, same values) before the current one is
+        // traced, so the hash -> sample -> direction -> sqrt chain overlaps the traversal
+        // instead of preceding it. Images are unchanged: the integrator's sampler is started
+        // and skipped past the camera dimensions exactly as before.
+        const std::unique_ptr<Sampler> camera_sampler = lookahead ? prototype->clone() : nullptr;
+        const auto camera_ray = [&](int x, int y, int i) {
+            camera_sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
+            const Vec2f f = camera_sampler->next_2d();
+            return camera.generate_ray(float(x) + f.x, float(y) + f.y, Vec2f{});
+        };
+        Ray pending;
+        if (lookahead) pending = camera_ray(x0, y0, 0);
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
@@ -76,11 +90,23 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                 double sum[3] = {0, 0, 0}, lum_sum = 0, lum_sq = 0;
                 for (int i = 0; i < spp; ++i) {
                     sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
-                    const Vec2f film_sample = sampler->next_2d();
-                    Vec2f lens_sample;
-                    if (thin_lens) lens_sample = sampler->next_2d();
-                    else sampler->skip_2d();  // a pinhole ignores it; later dimensions are unchanged
-                    const Ray ray = camera.generate_ray(float(x) + film_sample.x, float(y) + film_sample.y, lens_sample);
+                    Ray ray;
+                    if (lookahead) {
+                        ray = pending;
+                        sampler->skip_2d();  // the film position, drawn by camera_sampler
+                        sampler->skip_2d();  // the lens, unused by a pinhole
+                        // The next sample in tile order: next index, else next pixel of the row,
+                        // else the first pixel of the next row (none after the tile's last).
+                        if (i + 1 < spp) pending = camera_ray(x, y, i + 1);
+                        else if (x + 1 < x1) pending = camera_ray(x + 1, y, 0);
+                        else if (y + 1 < y1) pending = camera_ray(x0, y + 1, 0);
+                    } else {
+                        const Vec2f film_sample = sampler->next_2d();
+                        Vec2f lens_sample;
+                        if (thin_lens) lens_sample = sampler->next_2d();
+                        else sampler->skip_2d();  // a pinhole ignores it; later dimensions are unchanged
+                        ray = camera.generate_ray(float(x) + film_sample.x, float(y) + film_sample.y, lens_sample);
+                    }
                     Vec3 value = integrator.li(ray, *sampler, rays);
                     if (!is_finite(value)) value = {};  // a NaN/inf sample is dropped (counted as 0)
                     sum[0] += value.x;

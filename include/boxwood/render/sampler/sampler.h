@@ -48,6 +48,9 @@ public:
     virtual std::unique_ptr<Sampler> clone() const = 0;
 
     int samples_per_pixel() const { return spp_; }
+    /// True for the stream engines (random with pcg or mt19937), whose values depend on the
+    /// order of the calls; false for the patterns whose values depend only on their arguments.
+    bool in_order() const { return in_order_; }
     std::uint64_t seed() const { return seed_; }
 
     /// Begins sample `index` (0 <= index < spp) of pixel (x, y); resets the dimension counter.
