@@ -59,6 +59,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     const bool thin_lens = camera.params().aperture > 0.0f;  // generate_ray reads the lens sample
     const bool keep_variance = !film.variance.empty() && spp > 1;
     const bool lookahead = !thin_lens && !prototype->in_order();
+    const bool integrator_draws = integrator.draws_samples();
 
     const auto render_tile = [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -89,18 +90,21 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                 // sample order so the result does not depend on scheduling.
                 double sum[3] = {0, 0, 0}, lum_sum = 0, lum_sq = 0;
                 for (int i = 0; i < spp; ++i) {
-                    sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
                     Ray ray;
                     if (lookahead) {
                         ray = pending;
-                        sampler->skip_2d();  // the film position, drawn by camera_sampler
-                        sampler->skip_2d();  // the lens, unused by a pinhole
+                        if (integrator_draws) {
+                            sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
+                            sampler->skip_2d();  // the film position, drawn by camera_sampler
+                            sampler->skip_2d();  // the lens, unused by a pinhole
+                        }
                         // The next sample in tile order: next index, else next pixel of the row,
                         // else the first pixel of the next row (none after the tile's last).
                         if (i + 1 < spp) pending = camera_ray(x, y, i + 1);
                         else if (x + 1 < x1) pending = camera_ray(x + 1, y, 0);
                         else if (y + 1 < y1) pending = camera_ray(x0, y + 1, 0);
                     } else {
+                        sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
                         const Vec2f film_sample = sampler->next_2d();
                         Vec2f lens_sample;
                         if (thin_lens) lens_sample = sampler->next_2d();

@@ -69,6 +69,7 @@ Ray spawn(const RenderScene& scene, Vec3 p, Vec3 ng, Vec3 dir, float tmax = infi
 
 class NormalsIntegrator final : public Integrator {
 public:
+    bool draws_samples() const override { return false; }
     explicit NormalsIntegrator(const RenderScene& s) : scene_(s) {}
     Vec3 li(const Ray& ray, Sampler&, std::uint64_t& rays) const override {
         ++rays;
@@ -83,6 +84,7 @@ private:
 
 class DepthIntegrator final : public Integrator {
 public:
+    bool draws_samples() const override { return false; }
     explicit DepthIntegrator(const RenderScene& s) : scene_(s) {}
     Vec3 li(const Ray& ray, Sampler&, std::uint64_t& rays) const override {
         ++rays;
@@ -98,6 +100,7 @@ private:
 
 class HeatmapIntegrator final : public Integrator {
 public:
+    bool draws_samples() const override { return false; }
     explicit HeatmapIntegrator(const RenderScene& s) : scene_(s) {}
     Vec3 li(const Ray& ray, Sampler&, std::uint64_t& rays) const override {
         ++rays;

@@ -271,10 +271,16 @@ std::string join(const std::vector<std::string>& names) {
 void Sampler::set_pixel(std::uint32_t x, std::uint32_t y) {
     x_ = x;
     y_ = y;
-    pixel_key_ = mix64(seed_ ^ mix64((std::uint64_t(x) << 32) | y));
+    pixel_key_valid_ = false;  // hashed on first use: a pixel-centre grid never needs it
 }
 
-std::uint64_t Sampler::key(std::uint32_t dimension) const { return mix64(pixel_key_ + dimension); }
+std::uint64_t Sampler::key(std::uint32_t dimension) const {
+    if (!pixel_key_valid_) {
+        pixel_key_ = mix64(seed_ ^ mix64((std::uint64_t(x_) << 32) | y_));
+        pixel_key_valid_ = true;
+    }
+    return mix64(pixel_key_ + dimension);
+}
 
 std::vector<std::string> sampler_names() {
     return {"random", "uniform", "stratified", "halton", "hammersley", "sobol", "r2"};

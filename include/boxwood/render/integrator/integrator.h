@@ -36,6 +36,9 @@ class Integrator {
 public:
     virtual ~Integrator() = default;
     virtual Vec3 li(const Ray& ray, Sampler& sampler, std::uint64_t& rays) const = 0;
+    /// False for integrators that never read the sampler (normals, depth, heatmap): the
+    /// renderer then need not start it for each sample.
+    virtual bool draws_samples() const { return true; }
 };
 
 /// The integrator `params.kind` over `scene` (which must outlive it).

@@ -87,7 +87,8 @@ protected:
     int spp_;
     std::uint64_t seed_;
     bool in_order_;               ///< values are drawn from a stream in order (pcg, mt19937)
-    std::uint64_t pixel_key_ = 0; ///< hash of (seed, x_, y_)
+    mutable std::uint64_t pixel_key_ = 0;    ///< hash of (seed, x_, y_), computed by key() on demand
+    mutable bool pixel_key_valid_ = false;
     std::uint32_t x_ = 0, y_ = 0, index_ = 0, dimension_ = 0;
 };
 
