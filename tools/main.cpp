@@ -30,7 +30,7 @@ int fail(const std::string& where, const std::string& message, int status, bool 
 int run(int argc, char** argv) {
     CLI::App app{
         "boxwood: a CPU ray tracer. Imports OBJ/PLY/glTF scenes, builds acceleration structures "
-        "(brute force, BVH) and answers ray queries.",
+        "(brute force, BVH), answers ray queries, renders images and benchmarks itself against Embree.",
         "boxwood"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "boxwood 0.1.0");
