@@ -1,7 +1,7 @@
 # bvh_report: the foundation's measurement of every BVH builder x order policy on a scene
 # (build ms, SAH cost, Mrays/s on primary and diffuse rays, one thread, medians).
 add_executable(bvh_report bvh_report.cpp)
-target_link_libraries(bvh_report PRIVATE boxwood_accel boxwood_io nlohmann_json::nlohmann_json)
+target_link_libraries(bvh_report PRIVATE boxwood_bench_harness boxwood_accel boxwood_io boxwood_warnings)
 
 # render_overhead: the renderer's overhead against raw intersect_batch throughput on the same
 # primary rays (pixel centres, depth integrator), median of 5, 1 thread and all threads.

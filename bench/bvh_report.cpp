@@ -9,13 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "boxwood/accel/accel.h"
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/io/import.h"
+#include "workloads.h"
 
 using namespace boxwood;
 
@@ -28,43 +28,6 @@ Vec3 parse_vec(const char* s) {
         std::exit(2);
     }
     return v;
-}
-
-std::vector<Ray> primary_rays(Vec3 eye, Vec3 target, float fov_deg, int w, int h) {
-    const Vec3 forward = normalize(target - eye);
-    const Vec3 right = normalize(cross(forward, {0, 1, 0}));
-    const Vec3 up = cross(right, forward);
-    const float tan_half = std::tan(fov_deg * 3.14159265f / 360.0f);
-    std::vector<Ray> rays;
-    rays.reserve(std::size_t(w) * h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const float sx = (2.0f * (x + 0.5f) / w - 1.0f) * tan_half * float(w) / float(h);
-            const float sy = (1.0f - 2.0f * (y + 0.5f) / h) * tan_half;
-            rays.push_back({eye, 0.0f, normalize(forward + right * sx + up * sy), infinity});
-        }
-    return rays;
-}
-
-std::vector<Ray> diffuse_rays(const std::vector<Triangle>& tris, const std::vector<Ray>& primary,
-                              const std::vector<Hit>& hits, float tmin) {
-    std::mt19937 rng(12345);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::vector<Ray> rays;
-    for (std::size_t i = 0; i < primary.size(); ++i) {
-        if (!hits[i].is_hit()) continue;
-        const Triangle& t = tris[hits[i].prim];
-        Vec3 n = normalize(cross(t.p1 - t.p0, t.p2 - t.p0));
-        if (dot(n, primary[i].dir) > 0) n = -n;
-        // Cosine-weighted direction about n (Malley: a uniform disk point lifted to the hemisphere).
-        const float r = std::sqrt(u(rng)), phi = 6.2831853f * u(rng);
-        const Vec3 a = std::fabs(n.x) > 0.9f ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
-        const Vec3 b1 = normalize(cross(a, n)), b2 = cross(n, b1);
-        const Vec3 d = b1 * (r * std::cos(phi)) + b2 * (r * std::sin(phi)) + n * std::sqrt(std::max(0.0f, 1 - r * r));
-        const Vec3 p = primary[i].org + primary[i].dir * hits[i].t;
-        rays.push_back({p, tmin, d, infinity});
-    }
-    return rays;
 }
 
 double median(std::vector<double> v) {
@@ -139,7 +102,12 @@ int main(int argc, char** argv) {
     try {
         const Scene scene = load_scene(argv[1]);
         const std::vector<Triangle> tris = scene.triangles();
-        const auto primary = primary_rays(parse_vec(argv[2]), parse_vec(argv[3]), std::stof(argv[4]), w, h);
+        Camera camera;
+        camera.eye = parse_vec(argv[2]);
+        camera.target = parse_vec(argv[3]);
+        camera.fov_deg = std::stof(argv[4]);
+        // The same workloads as `boxwood bench` (bench/harness/workloads.h).
+        const auto primary = bench::make_primary_rays(camera, w, h);
         BuildOptions base;
         base.threads = 1;
         base.triangle_test = test;
@@ -148,7 +116,7 @@ int main(int argc, char** argv) {
         std::vector<Hit> hits(primary.size());
         reference->intersect_batch(primary, hits);
         const float tmin = 1e-4f * length(scene.bounds().extent());
-        const auto diffuse = diffuse_rays(tris, primary, hits, tmin);
+        const auto diffuse = bench::make_diffuse_rays(tris, primary, hits, tmin, /*seed=*/1);
         std::printf("scene %s: %zu triangles, %zu primary rays, %zu diffuse rays, 1 thread, median of %d\n",
                     argv[1], tris.size(), primary.size(), diffuse.size(), reps);
 

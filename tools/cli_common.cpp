@@ -6,22 +6,11 @@
 #include <sstream>
 
 #include "boxwood/core/error.h"
+#include "boxwood/core/strings.h"
 
 namespace boxwood::cli {
 
 namespace {
-
-std::string join(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-    return out;
-}
-
-bool contains(const std::vector<std::string>& names, const std::string& name) {
-    for (const auto& n : names)
-        if (n == name) return true;
-    return false;
-}
 
 /// Runs `check`, prefixing any InvalidArgument it throws with the option's name.
 void with_option(const std::string& option, const std::function<void()>& check) {
@@ -47,10 +36,10 @@ void check_field(const std::string& option, T value, const std::function<void(Bu
 
 void add_accel_options(CLI::App& app, AccelArgs& args) {
     const std::string accel_group = "Accelerator";
-    app.add_option("--accel", args.accel, "Acceleration structure: " + join(accel_names()))
+    app.add_option("--accel", args.accel, "Acceleration structure: " + join_names(accel_names()))
         ->capture_default_str()
         ->group(accel_group);
-    app.add_option("--builder", args.builder, "BVH builder: " + join(bvh_builder_names()))
+    app.add_option("--builder", args.builder, "BVH builder: " + join_names(bvh_builder_names()))
         ->capture_default_str()
         ->group(accel_group);
     app.add_option("--leaf-size", args.leaf_size,
@@ -88,13 +77,17 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
 }
 
 BuildOptions to_build_options(const AccelArgs& args) {
-    // Names first, with messages that list the accepted values.
-    if (!contains(accel_names(), args.accel))
-        throw InvalidArgument("--accel: unknown accelerator '" + args.accel + "' (expected " +
-                              join(accel_names()) + ")");
-    if (!contains(bvh_builder_names(), args.builder))
-        throw InvalidArgument("--builder: unknown BVH builder '" + args.builder + "' (expected " +
-                              join(bvh_builder_names()) + ")");
+    // Names first: the library's own check, whose message lists the accepted values.
+    with_option("--accel", [&] {
+        BuildOptions probe;
+        probe.accel = args.accel;
+        probe.validate();
+    });
+    with_option("--builder", [&] {
+        BuildOptions probe;
+        probe.builder = args.builder;
+        probe.validate();
+    });
     BuildOptions options;
     options.accel = args.accel;
     options.builder = args.builder;

@@ -8,22 +8,11 @@
 #include "boxwood/accel/bvh/bvh.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
+#include "boxwood/core/strings.h"
 
 namespace boxwood {
 
 namespace {
-
-std::string join(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-    return out;
-}
-
-bool contains(const std::vector<std::string>& names, const std::string& name) {
-    for (const auto& n : names)
-        if (n == name) return true;
-    return false;
-}
 
 /// Runs body over [0, n) in chunks on `threads` threads (0 = all cores).
 template <typename Body>
@@ -88,11 +77,11 @@ std::string to_string(TraversalKernel kernel) {
 }
 
 void BuildOptions::validate() const {
-    if (!contains(accel_names(), accel))
-        throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join(accel_names()) + ")");
-    if (!contains(bvh_builder_names(), builder))
+    if (!contains_name(accel_names(), accel))
+        throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join_names(accel_names()) + ")");
+    if (!contains_name(bvh_builder_names(), builder))
         throw InvalidArgument("unknown BVH builder '" + builder + "' (expected " +
-                              join(bvh_builder_names()) + ")");
+                              join_names(bvh_builder_names()) + ")");
     if (leaf_size < 1 || leaf_size > 1024)
         throw InvalidArgument("leaf size " + std::to_string(leaf_size) + " is out of range (1..1024)");
     if (bins < 2 || bins > 256)

@@ -29,29 +29,13 @@ struct Case {
     bool all_must_hit = false;  // closed mesh: edge/vertex rays and rays from inside
 };
 
-/// Primary rays of a pinhole camera (eye, target, fov 40) over a w x h image.
-std::vector<Ray> camera_rays(Vec3 eye, Vec3 target, int w, int h) {
-    const Vec3 forward = normalize(target - eye);
-    const Vec3 right = normalize(cross(forward, {0, 1, 0}));
-    const Vec3 up = cross(right, forward);
-    const float tan_half = std::tan(40.0f * 3.14159265f / 360.0f);
-    std::vector<Ray> rays;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const float sx = (2.0f * (x + 0.5f) / w - 1.0f) * tan_half * float(w) / float(h);
-            const float sy = (1.0f - 2.0f * (y + 0.5f) / h) * tan_half;
-            rays.push_back({eye, 0.0f, forward + right * sx + up * sy, infinity});
-        }
-    return rays;
-}
-
 const std::vector<Case>& cases() {
     static const std::vector<Case> all = [] {
         std::vector<Case> out;
         {
             Scene bunny = load_scene(test::scene_path("stanford_bunny.obj"));
             Case c{"bunny", bunny.triangles(), {}};
-            c.rays = camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, 48, 36);
+            c.rays = test::camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, {0, 1, 0}, 40.0f, 48, 36);
             auto more = test::random_rays(bounds_of(c.triangles), 600, 7);
             c.rays.insert(c.rays.end(), more.begin(), more.end());
             auto edges = test::rays_at_edges_and_vertices(c.triangles, bounds_of(c.triangles), 400, 8);

@@ -13,6 +13,7 @@
 
 #include "boxwood/core/ray.h"
 #include "boxwood/core/vec3.h"
+#include "synthetic.h"  // camera_rays
 #include "test_support.h"
 
 namespace boxwood::test {
@@ -67,26 +68,5 @@ inline std::vector<Hit> read_hits_file(const std::string& path) {
     return hits;
 }
 
-/// Primary rays of a pinhole camera (vertical fov in degrees), row 0 at the top, through pixel
-/// centres, row-major.
-inline std::vector<Ray> camera_rays(Vec3 eye, Vec3 target, Vec3 up, float fov_deg, int width, int height) {
-    const Vec3 forward = normalize(target - eye);
-    const Vec3 right = normalize(cross(forward, up));
-    const Vec3 true_up = cross(right, forward);
-    const float tan_half = std::tan(fov_deg * 3.14159265358979f / 360.0f);
-    const float aspect = float(width) / float(height);
-    std::vector<Ray> rays;
-    rays.reserve(std::size_t(width) * std::size_t(height));
-    for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x) {
-            const float sx = (2.0f * (float(x) + 0.5f) / float(width) - 1.0f) * tan_half * aspect;
-            const float sy = (1.0f - 2.0f * (float(y) + 0.5f) / float(height)) * tan_half;
-            Ray ray;
-            ray.org = eye;
-            ray.dir = normalize(forward + right * sx + true_up * sy);
-            rays.push_back(ray);
-        }
-    return rays;
-}
 
 }  // namespace boxwood::test

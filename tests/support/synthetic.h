@@ -25,6 +25,9 @@ std::vector<Ray> axis_parallel_rays(const BBox& box, std::size_t n, std::uint32_
 /// from the side facing away from the box centre.
 std::vector<Ray> rays_at_edges_and_vertices(const std::vector<Triangle>& tris, const BBox& box,
                                             std::size_t n, std::uint32_t seed);
+/// Primary rays of a pinhole camera (vertical fov in degrees) through pixel centres, row 0 at
+/// the top, row-major; unit directions.
+std::vector<Ray> camera_rays(Vec3 eye, Vec3 target, Vec3 up, float fov_deg, int width, int height);
 /// Rays starting at `inside` in random directions.
 std::vector<Ray> rays_from_point(Vec3 inside, std::size_t n, std::uint32_t seed);
 

@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "boxwood/core/error.h"
+#include "boxwood/core/strings.h"
 
 namespace boxwood::render {
 
@@ -260,12 +261,6 @@ public:
     }
 };
 
-std::string join(const std::vector<std::string>& names) {
-    std::string out;
-    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-    return out;
-}
-
 }  // namespace
 
 void Sampler::set_pixel(std::uint32_t x, std::uint32_t y) {
@@ -291,14 +286,14 @@ SamplerKind parse_sampler_kind(const std::string& name) {
     const auto names = sampler_names();
     for (std::size_t i = 0; i < names.size(); ++i)
         if (names[i] == name) return SamplerKind(i);
-    throw InvalidArgument("unknown sampler '" + name + "' (expected " + join(names) + ")");
+    throw InvalidArgument("unknown sampler '" + name + "' (expected " + join_names(names) + ")");
 }
 
 RngKind parse_rng_kind(const std::string& name) {
     const auto names = rng_names();
     for (std::size_t i = 0; i < names.size(); ++i)
         if (names[i] == name) return RngKind(i);
-    throw InvalidArgument("unknown random engine '" + name + "' (expected " + join(names) + ")");
+    throw InvalidArgument("unknown random engine '" + name + "' (expected " + join_names(names) + ")");
 }
 
 std::string to_string(SamplerKind kind) { return sampler_names()[std::size_t(kind)]; }

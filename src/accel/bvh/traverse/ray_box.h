@@ -2,9 +2,7 @@
 /// \file ray_box.h
 /// The slab test with per-ray precomputation, robust for axis-parallel and -0.0 directions.
 #include <cmath>
-#include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "boxwood/accel/bvh/bvh_node.h"
 #include "boxwood/core/ray.h"
@@ -26,36 +24,21 @@ inline constexpr float slab_entry_scale = 1.0f - 2.0f * gamma_bound(5);
 /// Per-ray constants of the slab test, computed once per ray.
 struct RayBoxPrecomp {
     float org[3];
-    float inv_dir[3];
     float inv_dir_near[3];  ///< inv_dir * slab_entry_scale: the conservative reciprocal for entries
     float inv_dir_far[3];   ///< inv_dir * slab_exit_scale: the conservative reciprocal for exits
     std::uint32_t negative[3];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
-    // Byte offsets of the near and far plane of each axis inside a BvhNode (lo[] or hi[]),
-    // so the slab test loads the right plane directly instead of selecting per node.
-    std::uint32_t near_offset[3], far_offset[3];
 
     explicit RayBoxPrecomp(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
             org[a] = ray.org[a];
-            inv_dir[a] = 1.0f / ray.dir[a];  // +-inf for a zero component: IEEE, no fast-math
-            inv_dir_near[a] = inv_dir[a] * slab_entry_scale;
-            inv_dir_far[a] = inv_dir[a] * slab_exit_scale;
+            const float inv_dir = 1.0f / ray.dir[a];  // +-inf for a zero component: IEEE, no fast-math
+            inv_dir_near[a] = inv_dir * slab_entry_scale;
+            inv_dir_far[a] = inv_dir * slab_exit_scale;
             // The sign bit of the reciprocal, not d >= 0: -0.0 must select the far plane first.
-            negative[a] = std::signbit(inv_dir[a]) ? 1u : 0u;
-            const std::uint32_t lo = std::uint32_t(offsetof(BvhNode, lo) + 4 * a);
-            const std::uint32_t hi = std::uint32_t(offsetof(BvhNode, hi) + 4 * a);
-            near_offset[a] = negative[a] ? hi : lo;
-            far_offset[a] = negative[a] ? lo : hi;
+            negative[a] = std::signbit(inv_dir) ? 1u : 0u;
         }
     }
 };
-
-/// Loads the float at a byte offset inside a node (memcpy: well-defined, compiles to one load).
-[[gnu::always_inline]] inline float node_plane(const BvhNode& node, std::uint32_t offset) {
-    float f;
-    std::memcpy(&f, reinterpret_cast<const char*>(&node) + offset, sizeof f);
-    return f;
-}
 
 /// Slab test of a node's box against [tmin, tmax]. On a hit, t_entry is the entry distance
 /// (>= tmin). A NaN from 0 * inf (origin on a slab plane of an axis-parallel ray) is ignored by
