@@ -2,7 +2,8 @@
 # labelled by its suite folder (unit, property, cli, image).
 set(BOXWOOD_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH "Shared test scenes")
 
-add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp support/bvh_checks.cpp)
+add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp support/bvh_checks.cpp
+  support/accel_cases.cpp)
 target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(boxwood_test_support PUBLIC boxwood_accel boxwood_io boxwood_render GTest::gtest)
 target_compile_definitions(boxwood_test_support PUBLIC

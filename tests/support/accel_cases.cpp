@@ -1,0 +1,253 @@
+// The cases every accelerator is checked on, and the exact comparison against brute force.
+#include "accel_cases.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/io/import.h"
+#include "synthetic.h"
+#include "test_support.h"
+
+namespace boxwood::test {
+
+namespace {
+
+using Case = AccelCase;
+
+}  // namespace
+
+const std::vector<AccelCase>& accel_cases() {
+    static const std::vector<Case> all = [] {
+        std::vector<Case> out;
+        {
+            Scene bunny = load_scene(test::scene_path("stanford_bunny.obj"));
+            Case c{"bunny", bunny.triangles(), {}};
+            c.rays = test::camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, {0, 1, 0}, 40.0f, 48, 36);
+            auto more = test::random_rays(bounds_of(c.triangles), 600, 7);
+            c.rays.insert(c.rays.end(), more.begin(), more.end());
+            auto edges = test::rays_at_edges_and_vertices(c.triangles, bounds_of(c.triangles), 400, 8);
+            c.rays.insert(c.rays.end(), edges.begin(), edges.end());
+            out.push_back(std::move(c));
+        }
+        for (std::uint32_t seed : {1u, 2u}) {
+            Case c{"soup" + std::to_string(seed), test::random_soup(3000, seed), {}};
+            c.rays = test::random_rays(bounds_of(c.triangles), 1500, seed + 100);
+            out.push_back(std::move(c));
+        }
+        {
+            Case c{"axis_quads", test::axis_aligned_quads(12), {}};
+            c.rays = test::axis_parallel_rays(bounds_of(c.triangles), 3000, 5);
+            auto more = test::random_rays(bounds_of(c.triangles), 500, 6);
+            c.rays.insert(c.rays.end(), more.begin(), more.end());
+            out.push_back(std::move(c));
+        }
+        {
+            Case c{"closed_sphere_edges", test::closed_sphere({0.3f, -0.2f, 0.1f}, 1.0f, 3), {}, true};
+            c.rays = test::rays_at_edges_and_vertices(c.triangles, bounds_of(c.triangles), 3000, 9);
+            auto inside = test::rays_from_point({0.3f, -0.2f, 0.1f}, 1000, 10);
+            c.rays.insert(c.rays.end(), inside.begin(), inside.end());
+            auto off_center = test::rays_from_point({0.8f, 0.1f, -0.3f}, 1000, 11);
+            c.rays.insert(c.rays.end(), off_center.begin(), off_center.end());
+            out.push_back(std::move(c));
+        }
+        {
+            // Rays leave a closed cube exactly through shared edges and vertices.
+            Case c{"closed_cube_edges", test::closed_cube(8, 0.7f), {}, true};
+            c.rays = test::rays_through_edges(c.triangles, {0.35f, 0.3f, 0.4f}, 4000, 18);
+            out.push_back(std::move(c));
+        }
+        {
+            Case c{"hostile", test::hostile_triangles(3), {}};
+            c.rays = test::random_rays({{0, 0, 0}, {1, 1, 1}}, 1500, 12);
+            auto ap = test::axis_parallel_rays({{0, 0, 0}, {1, 1, 1}}, 500, 13);
+            c.rays.insert(c.rays.end(), ap.begin(), ap.end());
+            out.push_back(std::move(c));
+        }
+        {
+            Case c{"one_triangle", {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {}};
+            c.rays = test::random_rays({{0, 0, -0.1f}, {1, 1, 0.1f}}, 500, 14);
+            auto ap = test::axis_parallel_rays({{0, 0, 0}, {1, 1, 0}}, 300, 15);
+            c.rays.insert(c.rays.end(), ap.begin(), ap.end());
+            out.push_back(std::move(c));
+        }
+        {
+            // NaN, inf and zero-direction rays, and empty [tmin, tmax] ranges: all must miss.
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            Case c{"invalid_rays", test::random_soup(500, 19), {}};
+            for (const Ray& r : test::random_rays(bounds_of(c.triangles), 60, 20)) {
+                Ray bad = r;
+                bad.org.x = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir.y = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir.z = -infinity;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.org.y = infinity;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.dir = {0, 0, 0};
+                c.rays.push_back(bad);
+                bad = r;
+                bad.tmin = nan;
+                c.rays.push_back(bad);
+                bad = r;
+                bad.tmin = 2, bad.tmax = 1;
+                c.rays.push_back(bad);
+            }
+            out.push_back(std::move(c));
+        }
+        {
+            Case c{"empty", {}, test::random_rays({{0, 0, 0}, {1, 1, 1}}, 100, 16)};
+            out.push_back(std::move(c));
+        }
+        {
+            // Only degenerate triangles: nothing can be hit.
+            Case c{"all_degenerate", {{{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}, {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}}}, {}};
+            c.rays = test::random_rays({{0, 0, 0}, {2, 2, 2}}, 100, 17);
+            out.push_back(std::move(c));
+        }
+        {
+            // Long thin triangles that cross the whole scene (they straddle every cell and
+            // every split plane of a space subdivision) among small ones.
+            Case c{"straddlers", test::random_soup(2000, 21), {}};
+            std::mt19937 rng(22);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            for (int i = 0; i < 150; ++i) {
+                const int axis = i % 3;
+                Vec3 a{u01(rng), u01(rng), u01(rng)}, b = a, p = a;
+                a[axis] = -0.2f, b[axis] = 1.2f;
+                p[(axis + 1) % 3] += 0.01f + 0.02f * u01(rng);
+                c.triangles.push_back({a, b, p});
+            }
+            c.rays = test::random_rays(bounds_of(c.triangles), 1500, 23);
+            auto ap = test::axis_parallel_rays(bounds_of(c.triangles), 500, 24);
+            c.rays.insert(c.rays.end(), ap.begin(), ap.end());
+            out.push_back(std::move(c));
+        }
+        {
+            // Rays that end (or start) inside the scene, often in a cell before the triangle
+            // they would hit: an accelerator must not report a hit beyond tmax or before tmin.
+            Case c{"short_rays", test::random_soup(3000, 25), {}};
+            std::mt19937 rng(26);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            for (Ray r : test::random_rays(bounds_of(c.triangles), 2000, 27)) {
+                const float length = 2.0f * u01(rng);
+                r.tmin = (rng() % 3 == 0) ? length * u01(rng) : 0.0f;
+                r.tmax = r.tmin + length;
+                c.rays.push_back(r);
+            }
+            out.push_back(std::move(c));
+        }
+        {
+            // A teapot in a stadium: a small dense mesh inside a huge, nearly empty closed box.
+            Case c{"teapot_in_stadium", test::closed_sphere({0.3f, 0.2f, 0.1f}, 0.01f, 4), {}};
+            for (Triangle t : test::closed_cube(2, 2000.0f)) {
+                for (Vec3* v : {&t.p0, &t.p1, &t.p2}) *v = *v - Vec3{1000.0f, 1000.0f, 1000.0f};
+                c.triangles.push_back(t);
+            }
+            c.rays = test::random_rays({{0.29f, 0.19f, 0.09f}, {0.31f, 0.21f, 0.11f}}, 1500, 28);
+            auto edges = test::rays_at_edges_and_vertices(c.triangles, bounds_of(c.triangles), 500, 29);
+            c.rays.insert(c.rays.end(), edges.begin(), edges.end());
+            auto walls = test::rays_from_point({5.0f, -3.0f, 7.0f}, 300, 30);
+            c.rays.insert(c.rays.end(), walls.begin(), walls.end());
+            out.push_back(std::move(c));
+        }
+        {
+            // Triangles sorted along x (the worst input order for naive builds): a long ribbon.
+            Case c{"sorted_along_x", {}, {}};
+            for (int i = 0; i < 4000; ++i) {
+                const float x = 0.001f * float(i);
+                c.triangles.push_back({{x, 0, 0}, {x + 0.0015f, 0, 0.2f}, {x, 0.1f + 0.05f * std::sin(x * 9.0f), 0.1f}});
+            }
+            c.rays = test::random_rays(bounds_of(c.triangles), 1500, 31);
+            auto ap = test::axis_parallel_rays(bounds_of(c.triangles), 500, 32);
+            c.rays.insert(c.rays.end(), ap.begin(), ap.end());
+            out.push_back(std::move(c));
+        }
+        return out;
+    }();
+    return all;
+}
+
+namespace {
+
+/// Brute-force answers per case, computed once.
+struct Reference {
+    std::vector<Hit> hits;
+    std::vector<std::uint8_t> occluded;
+    std::vector<std::uint8_t> occluded_short;  // with tmax just below the closest hit
+};
+
+const Reference& reference(std::size_t case_index, TriangleTest test) {
+    static std::map<std::pair<std::size_t, int>, Reference> cache;
+    auto key = std::make_pair(case_index, int(test));
+    auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+    const Case& c = accel_cases()[case_index];
+    BruteForce brute(c.triangles, test);
+    Reference ref;
+    for (const Ray& r : c.rays) {
+        ref.hits.push_back(brute.intersect(r));
+        ref.occluded.push_back(brute.occluded(r));
+        Ray shorter = r;
+        if (ref.hits.back().is_hit()) shorter.tmax = ref.hits.back().t * 0.999f;
+        ref.occluded_short.push_back(brute.occluded(shorter));
+    }
+    return cache[key] = std::move(ref);
+}
+
+bool same_t(float a, float b) { return std::fabs(a - b) <= 1e-5f * std::max(1.0f, std::fabs(b)); }
+
+}  // namespace
+
+void check_against_brute(const Accel& bvh, std::size_t ci, TriangleTest test) {
+    const Case& c = accel_cases()[ci];
+    const Reference& ref = reference(ci, test);
+    std::size_t mismatches = 0, hits = 0, near_ties = 0;
+    for (std::size_t i = 0; i < c.rays.size(); ++i) {
+        const Ray& r = c.rays[i];
+        const Hit got = bvh.intersect(r);
+        const Hit& want = ref.hits[i];
+        // Exact agreement: an accelerator visits every cell that could hold a hit at t <= the
+        // closest so far (conservative tests) and breaks exact ties by the lowest primitive id,
+        // as brute force does, so prim, t, u and v must be bit-identical.
+        bool ok = got.prim == want.prim && (!want.is_hit() || (got.t == want.t && got.u == want.u && got.v == want.v));
+        if (!ok && got.is_hit() == want.is_hit() && want.is_hit() && same_t(got.t, want.t)) ++near_ties;
+        TraversalCounters counters;
+        const Hit counted = bvh.intersect_counted(r, counters);
+        ok = ok && counted.prim == got.prim && counted.t == got.t;
+        ok = ok && bvh.occluded(r) == bool(ref.occluded[i]);
+        Ray shorter = r;
+        if (want.is_hit()) shorter.tmax = want.t * 0.999f;
+        ok = ok && bvh.occluded(shorter) == bool(ref.occluded_short[i]);
+        if (c.all_must_hit) {
+            EXPECT_TRUE(want.is_hit()) << c.name << " ray " << i << ": brute force let a ray through";
+            EXPECT_TRUE(got.is_hit()) << c.name << " ray " << i << ": the accelerator let a ray through";
+        }
+        hits += want.is_hit();
+        if (!ok && ++mismatches <= 5) {
+            ADD_FAILURE() << c.name << " ray " << i << " org (" << r.org.x << "," << r.org.y << "," << r.org.z
+                          << ") dir (" << r.dir.x << "," << r.dir.y << "," << r.dir.z << ") want prim "
+                          << want.prim << " t " << want.t << " got prim " << got.prim << " t " << got.t;
+        }
+    }
+    EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " of " << c.rays.size() << " rays differ ("
+                              << near_ties << " of them hit another triangle at nearly the same t)";
+    // A reference check that hits nothing proves little: the synthetic cases are built to be hit.
+    if (c.name == "invalid_rays") {
+        EXPECT_EQ(hits, 0u);
+    } else if (!c.triangles.empty() && c.name != "all_degenerate") {
+        EXPECT_GT(hits, c.rays.size() / 10) << c.name;
+    }
+}
+
+}  // namespace boxwood::test

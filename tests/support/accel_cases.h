@@ -1,0 +1,32 @@
+#pragma once
+/// The scene cases every accelerator is checked on against brute force (real scans and hostile
+/// synthetic scenes), and the ray-by-ray exact comparison itself.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+
+namespace boxwood::test {
+
+/// A scene case: triangles plus the rays to check.
+struct AccelCase {
+    std::string name;
+    std::vector<Triangle> triangles;
+    std::vector<Ray> rays;
+    bool all_must_hit = false;  ///< closed mesh: edge/vertex rays and rays from inside
+};
+
+/// Every case, built once: the bunny, random soups, axis-aligned quads hit by axis-parallel
+/// rays, closed meshes hit through edges and vertices, hostile and degenerate triangles, one
+/// triangle, an empty scene, invalid rays, and the hard cases for space subdivision (triangles
+/// straddling many cells, triangles lying on split planes, rays ending inside a cell before the
+/// hit, a teapot in a stadium, triangles sorted along one axis).
+const std::vector<AccelCase>& accel_cases();
+
+/// Checks `accel` (built over accel_cases()[case_index].triangles with `test`) against brute
+/// force ray by ray: closest hit bit-identical (t, prim, u, v), counted hit equal, any hit with
+/// the full range and with tmax just short of the closest hit. Reports with gtest assertions.
+void check_against_brute(const Accel& accel, std::size_t case_index, TriangleTest test);
+
+}  // namespace boxwood::test
