@@ -5,6 +5,7 @@ add_library(boxwood_io STATIC
   import_ply.cpp
   import_gltf.cpp
   ray_file.cpp
+  atomic_file.cpp
   image_write.cpp
 )
 target_include_directories(boxwood_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,10 +1,6 @@
 // PNG through stb_image_write (libstb-dev), EXR through OpenEXR (libopenexr-dev). Both write a
-// temporary file next to the destination and rename it into place.
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
+// temporary file next to the destination and rename it into place (atomic_file.h).
 #include <filesystem>
-#include <random>
 #include <vector>
 
 #include <ImfChannelList.h>
@@ -14,6 +10,7 @@
 
 #include "boxwood/core/error.h"
 #include "boxwood/io/image.h"
+#include "atomic_file.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STBI_WRITE_NO_STDIO
@@ -23,24 +20,6 @@
 namespace boxwood {
 
 namespace {
-
-/// A temporary name in the destination's folder (same file system, so rename is atomic).
-std::string temp_name(const std::string& path) {
-    std::random_device rd;
-    char suffix[32];
-    std::snprintf(suffix, sizeof suffix, ".tmp%08x", unsigned(rd()));
-    const std::filesystem::path p(path);
-    return (p.parent_path() / ("." + p.filename().string() + suffix)).string();
-}
-
-void commit(const std::string& temp, const std::string& path) {
-    std::error_code ec;
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-        std::filesystem::remove(temp, ec);
-        throw IoError(path + ": cannot write image: " + ec.message());
-    }
-}
 
 void append_bytes(void* context, void* data, int size) {
     auto* out = static_cast<std::vector<unsigned char>*>(context);
@@ -56,19 +35,11 @@ void write_png(const std::string& path, int width, int height, std::span<const s
     std::vector<unsigned char> bytes;
     if (!stbi_write_png_to_func(append_bytes, &bytes, width, height, 3, rgb.data(), width * 3))
         throw IoError(path + ": PNG encoding failed");
-    const std::string temp = temp_name(path);
-    std::FILE* f = std::fopen(temp.c_str(), "wb");
-    if (!f) throw IoError(path + ": cannot write image: " + std::strerror(errno));
-    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-    if (std::fclose(f) != 0 || !ok) {
-        std::remove(temp.c_str());
-        throw IoError(path + ": cannot write image (disk full?)");
-    }
-    commit(temp, path);
+    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 void write_exr(const std::string& path, int width, int height, const std::vector<ImageChannel>& channels) {
-    const std::string temp = temp_name(path);
+    const std::string temp = io_detail::temp_name_beside(path);
     try {
         Imf::Header header(width, height);
         header.compression() = Imf::ZIP_COMPRESSION;
@@ -84,13 +55,15 @@ void write_exr(const std::string& path, int width, int height, const std::vector
         file.setFrameBuffer(frame);
         file.writePixels(height);
     } catch (const IoError&) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
         throw;
     } catch (const std::exception& e) {
         std::error_code ec;
         std::filesystem::remove(temp, ec);
         throw IoError(path + ": cannot write image: " + e.what());
     }
-    commit(temp, path);
+    io_detail::commit_temp_file(temp, path);
 }
 
 }  // namespace boxwood

@@ -6,10 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <system_error>
-#include <unistd.h>
 
 #include "boxwood/core/error.h"
+#include "atomic_file.h"
 
 namespace boxwood {
 
@@ -42,42 +41,16 @@ std::vector<Record> read_records(const std::string& path, const char* unit) {
     return records;
 }
 
-/// Writes `bytes` to PATH.tmp.<pid> in the same folder, then renames it over `path`, so a
-/// reader never sees a half-written file. The temporary file is removed on any failure.
-void write_atomically(const std::string& path, const void* bytes, std::size_t size) {
-    const std::string temp = path + ".tmp." + std::to_string(::getpid());
-    bool ok = false;
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (out) {
-            out.write(static_cast<const char*>(bytes), std::streamsize(size));
-            out.close();
-            ok = !out.fail();
-        }
-    }
-    std::error_code ec;
-    if (!ok) {
-        fs::remove(temp, ec);
-        throw IoError(path + ": cannot write (via " + temp + ")");
-    }
-    fs::rename(temp, path, ec);
-    if (ec) {
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        throw IoError(path + ": cannot replace with the written file: " + ec.message());
-    }
-}
-
 }  // namespace
 
 std::vector<Ray> read_rays(const std::string& path) { return read_records<Ray>(path, "ray"); }
 
 void write_rays(const std::string& path, std::span<const Ray> rays) {
-    write_atomically(path, rays.data(), rays.size_bytes());
+    io_detail::write_file_atomically(path, rays.data(), rays.size_bytes());
 }
 
 void write_hits(const std::string& path, std::span<const Hit> hits) {
-    write_atomically(path, hits.data(), hits.size_bytes());
+    io_detail::write_file_atomically(path, hits.data(), hits.size_bytes());
 }
 
 std::vector<Hit> read_hits(const std::string& path) { return read_records<Hit>(path, "hit"); }
@@ -85,7 +58,7 @@ std::vector<Hit> read_hits(const std::string& path) { return read_records<Hit>(p
 void write_occlusion(const std::string& path, std::span<const std::uint8_t> occluded) {
     std::vector<std::uint8_t> bytes(occluded.begin(), occluded.end());
     for (std::uint8_t& b : bytes) b = b != 0 ? 1 : 0;  // the format promises exactly 0 or 1
-    write_atomically(path, bytes.data(), bytes.size());
+    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace boxwood
