@@ -76,6 +76,15 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
         ->group(accel_group);
 }
 
+void add_limit_options(CLI::App& app, ImportLimits& limits) {
+    app.add_option("--max-triangles", limits.max_triangles,
+                   "Refuse scenes with more triangles than this (checked before they are allocated; "
+                   "the default depends on this machine's memory)")
+        ->capture_default_str()
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
+        ->group("Limits");
+}
+
 BuildOptions to_build_options(const AccelArgs& args) {
     // Names first: the library's own check, whose message lists the accepted values.
     with_option("--accel", [&] {

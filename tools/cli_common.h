@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "boxwood/accel/accel.h"
+#include "boxwood/io/import.h"
 
 namespace boxwood::cli {
 
@@ -33,6 +34,9 @@ void add_accel_options(CLI::App& app, AccelArgs& args);
 /// Converts and validates the options. Throws InvalidArgument whose message starts with the
 /// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh)").
 BuildOptions to_build_options(const AccelArgs& args);
+
+/// Adds --max-triangles (the import cap against hostile or mistaken input) to `app`.
+void add_limit_options(CLI::App& app, ImportLimits& limits);
 
 /// Milliseconds since `start`.
 double ms_since(std::chrono::steady_clock::time_point start);

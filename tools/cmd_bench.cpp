@@ -36,6 +36,7 @@ struct BenchArgs {
     float fov_deg = 0.0f;
     std::uint64_t synthetic = 0;
     std::uint64_t check_rays = 1000;
+    ImportLimits limits;
     AccelArgs accel_args;  ///< leaf size, bins, triangle test, SAH costs (validated by the CLI helpers)
 };
 
@@ -110,6 +111,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();
+    add_limit_options(*cmd, args.limits);
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");
     return cmd;
@@ -118,6 +120,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
 bench::BenchConfig to_config(const BenchArgs& args) {
     bench::BenchConfig cfg;
     cfg.scene = args.scene;
+    cfg.limits = args.limits;
     cfg.synthetic = args.synthetic;
     if (!args.scene.empty() && args.synthetic > 0)
         throw InvalidArgument("--synthetic: give either SCENE or --synthetic N, not both");

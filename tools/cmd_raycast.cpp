@@ -65,6 +65,7 @@ CLI::App* add_raycast_command(CLI::App& app, RaycastArgs& args) {
     cmd->add_flag("--any-hit", args.any_hit, "Occlusion queries (stop at the first hit); --out must end in .occ");
     cmd->add_flag("-q,--quiet", args.quiet, "No log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, args.accel);
+    add_limit_options(*cmd, args.limits);
     return cmd;
 }
 
@@ -81,7 +82,7 @@ int run_raycast(const RaycastArgs& args) {
 
     // Read both inputs before logging anything, so a bad file gives exactly one line on stderr.
     auto start = std::chrono::steady_clock::now();
-    const Scene scene = load_scene(args.scene);
+    const Scene scene = load_scene(args.scene, args.limits);
     const std::vector<Triangle> triangles = scene.triangles();
     const double load_ms = ms_since(start);
     start = std::chrono::steady_clock::now();

@@ -46,6 +46,7 @@ struct RenderArgs {
     float exposure = 0.0f;
     bool variance = false, quiet = false;
     AccelArgs accel;
+    ImportLimits limits;
 };
 
 RenderArgs render_args;
@@ -230,6 +231,7 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
                     "along every primary ray)")->capture_default_str()->group(cam);
     cmd->add_flag("-q,--quiet", a.quiet, "No progress bar or log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, a.accel);
+    add_limit_options(*cmd, a.limits);
     return cmd;
 }
 
@@ -294,7 +296,7 @@ int run_render(const RenderArgs& a) {
     // 2. The scene and its camera.
     auto start = std::chrono::steady_clock::now();
     const bool builtin = a.scene.empty();
-    const Scene scene = builtin ? make_default_render_scene() : load_scene(a.scene);
+    const Scene scene = builtin ? make_default_render_scene() : load_scene(a.scene, a.limits);
     const std::string scene_name = builtin ? "built-in" : a.scene;
     Camera camera;
     std::string camera_source;

@@ -27,6 +27,7 @@ CLI::App* add_stats_command(CLI::App& app, StatsArgs& args) {
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, args.accel);
+    add_limit_options(*cmd, args.limits);
     return cmd;
 }
 
@@ -34,7 +35,7 @@ int run_stats(const StatsArgs& args) {
     const BuildOptions options = to_build_options(args.accel);
 
     auto start = std::chrono::steady_clock::now();
-    const Scene scene = args.scene.empty() ? make_builtin_scene() : load_scene(args.scene);
+    const Scene scene = args.scene.empty() ? make_builtin_scene() : load_scene(args.scene, args.limits);
     const std::vector<Triangle> triangles = scene.triangles();
     const double load_ms = ms_since(start);
     const std::string scene_name = args.scene.empty() ? "built-in" : args.scene;

@@ -33,6 +33,7 @@ struct RaycastArgs {
     bool any_hit = false;
     bool quiet = false;
     AccelArgs accel;
+    ImportLimits limits;
 };
 
 /// Options of `boxwood stats`.
@@ -41,6 +42,7 @@ struct StatsArgs {
     bool json = false;
     bool quiet = false;
     AccelArgs accel;
+    ImportLimits limits;
 };
 
 /// Registers `raycast` on `app`; returns the subcommand so main can tell which one ran.

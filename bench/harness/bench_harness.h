@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "boxwood/accel/accel.h"
+#include "boxwood/io/import.h"
 #include "boxwood/core/vec3.h"
 
 namespace boxwood::bench {
@@ -34,6 +35,7 @@ struct BenchConfig {
     BuildOptions base;                       ///< leaf size, bins, SAH costs, triangle test
     bool vs_embree = false;
     std::vector<int> threads;                ///< thread counts to run, each >= 1
+    ImportLimits limits;                     ///< --max-triangles for the scene
     std::string rays_file;                   ///< non-empty: time this file (workload `file`)
     bool any_hit = false;                    ///< with rays_file: occlusion instead of closest hit
     int width = 1024, height = 1024;

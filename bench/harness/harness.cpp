@@ -134,7 +134,7 @@ Json run_bench(const BenchConfig& cfg) {
         for (const Triangle& t : triangles) bounds.extend(t.p0).extend(t.p1).extend(t.p2);
         scene_name = "synthetic-" + std::to_string(cfg.synthetic);
     } else {
-        scene = cfg.scene.empty() ? make_builtin_scene() : load_scene(cfg.scene);
+        scene = cfg.scene.empty() ? make_builtin_scene() : load_scene(cfg.scene, cfg.limits);
         triangles = scene.triangles();
         bounds = scene.bounds();
         scene_name = cfg.scene.empty() ? "built-in" : cfg.scene;

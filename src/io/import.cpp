@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <system_error>
+#include <unistd.h>
 
 #include "io_util.h"
 
@@ -128,9 +129,23 @@ void warn(const std::string& file, const std::string& what) {
     std::cerr << "boxwood: warning: " << file << ": " << one_line(what) << "\n";
 }
 
+void check_triangle_budget(const std::string& file, std::uint64_t triangles, const ImportLimits& limits) {
+    if (triangles > limits.max_triangles)
+        parse_error(file, std::to_string(triangles) + " triangles is more than the limit of " +
+                              std::to_string(limits.max_triangles) + " (raise it with --max-triangles)");
+}
+
 }  // namespace io_detail
 
-Scene load_scene(const std::string& path) {
+std::uint64_t ImportLimits::default_max_triangles() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
+    const std::uint64_t memory = pages > 0 && page_size > 0 ? std::uint64_t(pages) * std::uint64_t(page_size) : 0;
+    const std::uint64_t by_memory = memory / 300;
+    const std::uint64_t cap = 100'000'000;
+    return by_memory > 0 && by_memory < cap ? by_memory : cap;
+}
+
+Scene load_scene(const std::string& path, const ImportLimits& limits) {
     std::error_code ec;
     auto status = std::filesystem::status(path, ec);
     if (ec || !std::filesystem::exists(status)) throw IoError(path + ": no such file");
@@ -140,13 +155,13 @@ Scene load_scene(const std::string& path) {
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     Scene scene;
     if (ext == ".obj")
-        scene = io_detail::load_obj(path);
+        scene = io_detail::load_obj(path, limits);
     else if (ext == ".ply")
-        scene = io_detail::load_ply(path);
+        scene = io_detail::load_ply(path, limits);
     else if (ext == ".gltf")
-        scene = io_detail::load_gltf(path, false);
+        scene = io_detail::load_gltf(path, false, limits);
     else if (ext == ".glb")
-        scene = io_detail::load_gltf(path, true);
+        scene = io_detail::load_gltf(path, true, limits);
     else
         io_detail::parse_error(path, "unknown scene format '" + ext +
                                          "' (supported: .obj, .ply, .gltf, .glb)");

@@ -35,6 +35,8 @@ struct Context {
     fs::path scene_dir;
     fs::path scene_root;             // canonical scene folder
     std::set<std::string> images;    // resolved image paths: read as a placeholder, not loaded
+    ImportLimits limits;
+    std::uint64_t triangles = 0;     // so far, over every node instance
 };
 
 bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
@@ -340,7 +342,7 @@ void check_finite(const std::vector<double>& values, const std::string& what, co
 
 /// Appends one primitive's triangles, in world space, as a Mesh.
 void add_primitive(Scene& scene, const tinygltf::Model& model, const tinygltf::Mesh& gmesh, std::size_t mesh_index,
-                   std::size_t prim_index, const Mat4& world, const Context& ctx) {
+                   std::size_t prim_index, const Mat4& world, Context& ctx) {
     const tinygltf::Primitive& prim = gmesh.primitives[prim_index];
     if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
         prim.mode != TINYGLTF_MODE_TRIANGLE_FAN)
@@ -396,6 +398,12 @@ void add_primitive(Scene& scene, const tinygltf::Model& model, const tinygltf::M
             mesh.uvs = read_floats(view, 2, what + " TEXCOORD_0", ctx);
     }
 
+    // Checked before expanding: a mesh instanced by many nodes multiplies its triangles.
+    const std::size_t new_triangles = prim.mode == TINYGLTF_MODE_TRIANGLES ? order.size() / 3
+                                      : order.size() >= 3                  ? order.size() - 2
+                                                                           : 0;
+    ctx.triangles += new_triangles;
+    check_triangle_budget(ctx.file, ctx.triangles, ctx.limits);
     if (prim.mode == TINYGLTF_MODE_TRIANGLES) {
         // The spec requires a multiple of 3; dropping the rest would load a different mesh.
         if (order.size() % 3 != 0)
@@ -421,12 +429,13 @@ void add_primitive(Scene& scene, const tinygltf::Model& model, const tinygltf::M
 
 }  // namespace
 
-Scene load_gltf(const std::string& path, bool binary) {
+Scene load_gltf(const std::string& path, bool binary, const ImportLimits& limits) {
     const std::string data = read_whole_file(path);
     if (data.empty()) parse_error(path, "empty file");
     if (data.size() > 0xFFFFFFFFull) parse_error(path, "file larger than 4 GiB");
     Context ctx;
     ctx.file = path;
+    ctx.limits = limits;
     ctx.scene_dir = folder_of(path);
     {
         std::error_code ec;

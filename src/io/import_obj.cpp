@@ -71,7 +71,7 @@ std::vector<std::string> split_mtllib(std::string_view s) {
 }
 
 struct PreScan {
-    std::size_t vertices = 0, normals = 0, texcoords = 0, faces = 0;
+    std::size_t vertices = 0, normals = 0, texcoords = 0, faces = 0, triangles = 0;
 };
 
 /// Resolves one OBJ index token part against the count seen so far (OBJ relative indices).
@@ -175,6 +175,7 @@ PreScan pre_scan(const std::string& text, const std::string& file, const fs::pat
                 }
             }
             ++scan.faces;
+            scan.triangles += corners - 2;
         } else if (starts("mtllib")) {
             for (const std::string& name : split_mtllib(line.substr(7)))
                 if (!name.empty()) resolve_inside(scene_dir, scene_dir, name, file, line_number);
@@ -257,12 +258,13 @@ struct CornerHash {
 
 }  // namespace
 
-Scene load_obj(const std::string& path) {
+Scene load_obj(const std::string& path, const ImportLimits& limits) {
     const std::string text = read_whole_file(path);
     if (text.empty()) parse_error(path, "empty file");
     const fs::path scene_dir = folder_of(path);
     const PreScan scan = pre_scan(text, path, scene_dir);
     if (scan.faces == 0) parse_error(path, "no triangles (no 'f' lines)");
+    check_triangle_budget(path, scan.triangles, limits);
 
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;

@@ -361,7 +361,7 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
 
 }  // namespace
 
-Scene load_ply(const std::string& path) {
+Scene load_ply(const std::string& path, const ImportLimits& limits) {
     const std::string data = read_whole_file(path);
     if (data.empty()) parse_error(path, "empty file");
     const Header header = parse_header(data, path);
@@ -382,6 +382,7 @@ Scene load_ply(const std::string& path) {
             break;
     }
     if (triangles == 0) parse_error(path, "no triangles");
+    check_triangle_budget(path, triangles, limits);
 
     Assimp::Importer importer;
     const aiScene* ai = nullptr;

@@ -4,12 +4,14 @@
 /// number parsing that rejects what the libraries would silently turn into 0, and the
 /// "stay inside the scene folder" check for referenced files.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
 
 #include "boxwood/core/error.h"
 #include "boxwood/geometry/scene.h"
+#include "boxwood/io/import.h"
 
 namespace boxwood::io_detail {
 
@@ -47,8 +49,11 @@ std::filesystem::path folder_of(const std::string& path);
 /// Writes one warning line to stderr (never stdout).
 void warn(const std::string& file, const std::string& what);
 
-Scene load_obj(const std::string& path);
-Scene load_ply(const std::string& path);
-Scene load_gltf(const std::string& path, bool binary);
+/// Throws ParseError "FILE: N triangles is more than the limit of M (--max-triangles)".
+void check_triangle_budget(const std::string& file, std::uint64_t triangles, const ImportLimits& limits);
+
+Scene load_obj(const std::string& path, const ImportLimits& limits);
+Scene load_ply(const std::string& path, const ImportLimits& limits);
+Scene load_gltf(const std::string& path, bool binary, const ImportLimits& limits);
 
 }  // namespace boxwood::io_detail

@@ -214,5 +214,24 @@ TEST(CliBadInput, DegenerateTriangleIsCountedNotAnError) {
     }
 }
 
+TEST(CliBadInput, TriangleCapRefusesTheSceneInEveryCommand) {
+    const std::string bunny = quoted(scene_path("stanford_bunny.obj"));
+    const std::string dir = temp_dir("cli_triangle_cap");
+    write_rays_file(dir + "/one.rays", {Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity}});
+    for (const std::string& args :
+         {"stats " + bunny, "render " + bunny + " -o " + quoted(dir + "/x.png") + " --width 8 --height 8",
+          "raycast " + bunny + " --rays " + quoted(dir + "/one.rays") + " --out " + quoted(dir + "/x.hits"),
+          "bench " + bunny + " --build-only"}) {
+        SCOPED_TRACE(args);
+        const CliResult r = run_cli(args + " --max-triangles 69450");
+        EXPECT_EQ(r.status, 1) << r.err;
+        EXPECT_TRUE(is_one_line(r.err)) << r.err;
+        EXPECT_NE(r.err.find("69451 triangles is more than the limit of 69450"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("stanford_bunny.obj"), std::string::npos) << r.err;
+        EXPECT_EQ(run_cli(args + " --max-triangles 0").status, 2);
+    }
+    EXPECT_EQ(run_cli("stats " + bunny + " --max-triangles 69451").status, 0);
+}
+
 }  // namespace
 }  // namespace boxwood::test

@@ -820,5 +820,70 @@ TEST(IoDispatch, ExtensionIsCaseInsensitive) {
     EXPECT_EQ(load_scene(dir + "/A.OBJ").triangle_count(), 1u);
 }
 
+// ---------------------------------------------------------------- limits
+
+/// `nodes` nodes that all instance one two-triangle mesh: a few kB that expand to 2 * nodes
+/// triangles.
+std::string instanced_gltf(int nodes) {
+    std::string b;
+    const float quad[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    for (float f : quad) put_f32(b, f, false);
+    for (std::uint16_t i : {0, 1, 2, 0, 2, 3}) put_u16(b, i);
+    std::string node_list, node_ids;
+    for (int n = 0; n < nodes; ++n) {
+        node_list += std::string(n ? "," : "") + R"({"mesh": 0, "translation": [)" + std::to_string(n) + ", 0, 0]}";
+        node_ids += (n ? "," : "") + std::to_string(n);
+    }
+    return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [)" + node_ids + R"(]}],
+  "nodes": [)" + node_list + R"(],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+  "buffers": [{"byteLength": 60, "uri": "data:application/octet-stream;base64,)" + base64(b) + R"("}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+                {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]})";
+}
+
+TEST(IoLimits, DefaultCapIsPositiveAndAtMostAHundredMillion) {
+    const std::uint64_t cap = ImportLimits::default_max_triangles();
+    EXPECT_GT(cap, 1'000'000u);
+    EXPECT_LE(cap, 100'000'000u);
+}
+
+TEST(IoLimits, InstancedGltfIsRefusedBeforeItExpandsPastTheCap) {
+    const std::string dir = test::temp_dir("io_limits_gltf");
+    test::write_file(dir + "/many.gltf", instanced_gltf(3000));
+    EXPECT_EQ(load_scene(dir + "/many.gltf").triangle_count(), 6000u);
+    ImportLimits limits;
+    limits.max_triangles = 5999;
+    try {
+        load_scene(dir + "/many.gltf", limits);
+        ADD_FAILURE() << "6000 triangles passed a cap of 5999";
+    } catch (const ParseError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("many.gltf"), std::string::npos) << what;
+        EXPECT_NE(what.find("limit of 5999"), std::string::npos) << what;
+    }
+    limits.max_triangles = 6000;
+    EXPECT_EQ(load_scene(dir + "/many.gltf", limits).triangle_count(), 6000u);
+}
+
+TEST(IoLimits, ObjAndPlyCountFanTrianglesAgainstTheCap) {
+    const std::string dir = test::temp_dir("io_limits_obj_ply");
+    // One pentagon: 3 fan triangles.
+    test::write_file(dir + "/penta.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n");
+    test::write_file(dir + "/penta.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                     "0 0 0\n1 0 0\n1 1 0\n0.5 1.5 0\n0 1 0\n5 0 1 2 3 4\n");
+    for (const char* name : {"/penta.obj", "/penta.ply"}) {
+        SCOPED_TRACE(name);
+        ImportLimits limits;
+        limits.max_triangles = 3;
+        EXPECT_EQ(load_scene(dir + name, limits).triangle_count(), 3u);
+        limits.max_triangles = 2;
+        EXPECT_THROW(load_scene(dir + name, limits), ParseError);
+    }
+}
+
 }  // namespace
 }  // namespace boxwood
