@@ -14,6 +14,13 @@ option(BOXWOOD_NATIVE "Compile for the building machine's own ISA (-march=native
 option(BOXWOOD_BUILD_TESTS "Build the test suites" ${PROJECT_IS_TOP_LEVEL})
 option(BOXWOOD_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BOXWOOD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(BOXWOOD_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; implies BOXWOOD_SANITIZE)" OFF)
+if(BOXWOOD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BOXWOOD_FUZZ needs clang (libFuzzer): configure with CXX=clang++-14 (scripts/fuzz does)")
+  endif()
+  set(BOXWOOD_SANITIZE ON CACHE BOOL "" FORCE)
+endif()
 
 include(cmake/warnings.cmake)
 
@@ -31,6 +38,9 @@ add_subdirectory(src/io)
 add_subdirectory(src/render)
 add_subdirectory(bench/harness)  # the side-by-side harness behind `boxwood bench`
 add_subdirectory(tools)
+if(BOXWOOD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(BOXWOOD_BUILD_TESTS)
   enable_testing()

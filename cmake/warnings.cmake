@@ -1,6 +1,9 @@
 # boxwood_warnings: warning flags and the ISA / sanitizer switches, applied per target.
 add_library(boxwood_warnings INTERFACE)
 target_compile_options(boxwood_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(boxwood_warnings INTERFACE -Wno-unknown-warning-option)
+endif()
 # g++ 12 reports a false -Wrestrict inside std::string concatenation at -O3 (GCC PR 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
   target_compile_options(boxwood_warnings INTERFACE -Wno-restrict)
@@ -16,6 +19,10 @@ if(BOXWOOD_NATIVE)
   target_compile_options(boxwood_warnings INTERFACE -march=native)
 endif()
 if(BOXWOOD_SANITIZE)
-  target_compile_options(boxwood_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_compile_options(boxwood_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                         -fno-omit-frame-pointer)
   target_link_options(boxwood_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(BOXWOOD_FUZZ)
+  target_compile_options(boxwood_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()

@@ -19,6 +19,7 @@
 
 #include "boxwood/core/error.h"
 #include "boxwood/geometry/default_scene.h"
+#include "boxwood/io/camera_list.h"
 #include "boxwood/io/import.h"
 #include "boxwood/render/camera/camera.h"
 #include "boxwood/render/film/film.h"
@@ -98,47 +99,6 @@ auto with_option(const std::string& option, const std::string& value, F&& f) {
         if (msg.rfind("--", 0) == 0) throw;
         throw InvalidArgument(option + " " + value + ": " + msg);
     }
-}
-
-/// The camera entry of a cameras.json that names `scene_path`, if any.
-std::optional<Camera> camera_from_json(const std::string& json_path, const std::string& scene_path, bool required) {
-    namespace fs = std::filesystem;
-    std::ifstream in(json_path);
-    if (!in) {
-        if (required) throw IoError(json_path + ": cannot open camera file");
-        return std::nullopt;
-    }
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-        throw ParseError(json_path + ": not valid JSON: " + e.what());
-    }
-    std::error_code ec;
-    const fs::path scene = fs::weakly_canonical(scene_path, ec);
-    const fs::path base = fs::path(json_path).parent_path();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-        const auto& e = it.value();
-        if (!e.is_object() || !e.contains("file") || !e["file"].is_string()) continue;
-        const fs::path candidate = fs::weakly_canonical(base / e["file"].get<std::string>(), ec);
-        if (ec || candidate != scene) continue;
-        try {
-            Camera c;
-            const auto vec = [&](const char* key) {
-                const auto& a = e.at(key);
-                return Vec3{a.at(0).get<float>(), a.at(1).get<float>(), a.at(2).get<float>()};
-            };
-            c.eye = vec("eye");
-            c.target = vec("target");
-            c.up = e.contains("up") ? vec("up") : Vec3{0, 1, 0};
-            c.fov_deg = e.value("fov_deg", 40.0f);
-            return c;
-        } catch (const std::exception& ex) {
-            throw ParseError(json_path + ": entry '" + it.key() + "': " + ex.what());
-        }
-    }
-    if (required) throw IoError(json_path + ": no camera for " + scene_path);
-    return std::nullopt;
 }
 
 /// A camera framing the whole bounding box, looking slightly down the -z axis.
@@ -301,24 +261,16 @@ int run_render(const RenderArgs& a) {
     Camera camera;
     std::string camera_source;
     const float aspect = float(a.width) / float(a.height);
-    std::optional<Camera> from_json;
+    std::optional<ListedCamera> from_json;
     if (!a.camera_file.empty()) {
-        from_json = camera_from_json(a.camera_file, a.scene, true);
+        from_json = find_listed_camera(a.scene, a.camera_file);
+        if (!from_json) throw IoError(a.camera_file + ": no camera for " + a.scene);
     } else if (!builtin && !scene.camera) {
-        const std::filesystem::path dir = std::filesystem::path(a.scene).parent_path();
-        for (const auto& candidate : {dir / "cameras.json", dir / ".." / "cameras.json"}) {
-            std::error_code ec;
-            if (!std::filesystem::is_regular_file(candidate, ec)) continue;
-            from_json = camera_from_json(candidate.string(), a.scene, false);
-            if (from_json) {
-                camera_source = candidate.string();
-                break;
-            }
-        }
+        from_json = find_listed_camera(a.scene);
     }
     if (from_json) {
-        camera = *from_json;
-        if (camera_source.empty()) camera_source = a.camera_file;
+        camera = from_json->camera;
+        camera_source = from_json->list;
     } else if (scene.camera) {
         camera = *scene.camera;
         camera_source = builtin ? "built-in scene" : "the scene file";

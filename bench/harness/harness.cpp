@@ -14,6 +14,7 @@
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/core/error.h"
 #include "boxwood/geometry/procedural.h"
+#include "boxwood/io/camera_list.h"
 #include "boxwood/io/import.h"
 #include "boxwood/io/ray_file.h"
 #include "checking.h"
@@ -164,7 +165,10 @@ Json run_bench(const BenchConfig& cfg) {
                 if (cfg.fov_deg) cam.camera.fov_deg = *cfg.fov_deg;
                 cam.source = "command line";
             } else {
-                if (cfg.synthetic == 0) cam = find_listed_camera(cfg.scene, cfg.cameras_file);
+                if (cfg.synthetic == 0) {
+                    if (auto listed = boxwood::find_listed_camera(cfg.scene, cfg.cameras_file))
+                        cam = {listed->camera, "cameras.json (" + listed->key + ")"};
+                }
                 if (cam.source.empty() && scene.camera) cam = {*scene.camera, "glTF"};
                 if (cam.source.empty()) cam = {framing_camera(bounds), "framing of the bounds"};
                 if (cfg.fov_deg) cam.camera.fov_deg = *cfg.fov_deg;

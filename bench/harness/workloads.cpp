@@ -27,11 +27,6 @@ std::uint64_t mix64(std::uint64_t x) {
 /// A float in [0, 1) from the top 24 bits.
 float unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1p-24f; }
 
-Vec3 json_vec(const nlohmann::json& j, const std::string& where) {
-    if (!j.is_array() || j.size() != 3) throw ParseError(where + ": expected an array of 3 numbers");
-    return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
-}
-
 /// The hit point of `ray` at t.
 Vec3 hit_point(const Ray& ray, float t) { return ray.org + ray.dir * t; }
 
@@ -45,51 +40,6 @@ std::string light_rule() {
 Vec3 default_light(const BBox& bounds) {
     const Vec3 c = bounds.center();
     return {c.x, bounds.hi.y + 0.5f * length(bounds.extent()), c.z};
-}
-
-ResolvedCamera find_listed_camera(const std::string& scene_path, const std::string& cameras_file) {
-    namespace fs = std::filesystem;
-    std::vector<fs::path> candidates;
-    if (!cameras_file.empty()) {
-        candidates.push_back(cameras_file);
-    } else if (!scene_path.empty()) {
-        const fs::path dir = fs::absolute(scene_path).parent_path();
-        candidates.push_back(dir / "cameras.json");
-        candidates.push_back(dir.parent_path() / "cameras.json");
-    }
-    std::error_code ec;
-    const fs::path scene_abs = scene_path.empty() ? fs::path() : fs::weakly_canonical(scene_path, ec);
-    for (const fs::path& path : candidates) {
-        if (!fs::is_regular_file(path, ec)) {
-            if (!cameras_file.empty()) throw IoError(path.string() + ": cannot read camera list");
-            continue;
-        }
-        std::ifstream in(path);
-        nlohmann::json list;
-        try {
-            list = nlohmann::json::parse(in);
-        } catch (const nlohmann::json::exception& e) {
-            throw ParseError(path.string() + ": not valid JSON (" + e.what() + ")");
-        }
-        if (!list.is_object()) throw ParseError(path.string() + ": expected a JSON object");
-        for (const auto& [key, entry] : list.items()) {
-            if (!entry.is_object() || !entry.contains("file")) continue;
-            const fs::path listed = fs::weakly_canonical(path.parent_path() / entry["file"].get<std::string>(), ec);
-            if (scene_abs.empty() || listed != scene_abs) continue;
-            const std::string where = path.string() + ": entry '" + key + "'";
-            try {
-                Camera camera;
-                camera.eye = json_vec(entry.at("eye"), where + " eye");
-                camera.target = json_vec(entry.at("target"), where + " target");
-                if (entry.contains("up")) camera.up = json_vec(entry.at("up"), where + " up");
-                camera.fov_deg = entry.at("fov_deg").get<float>();
-                return {camera, "cameras.json (" + key + ")"};
-            } catch (const nlohmann::json::exception& e) {
-                throw ParseError(where + ": " + e.what());
-            }
-        }
-    }
-    return {{}, ""};
 }
 
 Camera framing_camera(const BBox& bounds) {

@@ -27,11 +27,6 @@ struct ResolvedCamera {
     std::string source;  ///< "command line" | "cameras.json (KEY)" | "glTF" | "framing of the bounds"
 };
 
-/// Looks the scene up in cameras.json (`cameras_file`, or the one in the scene's folder or its
-/// parent), matching the entry whose `file` names the same file; empty source if none matches.
-/// Throws ParseError if a cameras.json exists but is malformed.
-ResolvedCamera find_listed_camera(const std::string& scene_path, const std::string& cameras_file);
-
 /// A camera framing `bounds`: looking at the centre from +z (slightly above), 40 degree fov,
 /// far enough back that the bounding sphere fits the vertical field of view.
 Camera framing_camera(const BBox& bounds);

@@ -6,6 +6,7 @@ add_library(boxwood_io STATIC
   import_gltf.cpp
   ray_file.cpp
   atomic_file.cpp
+  camera_list.cpp
   image_write.cpp
 )
 target_include_directories(boxwood_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
