@@ -5,7 +5,9 @@
 #include <tbb/task_arena.h>
 
 #include "boxwood/accel/brute_force.h"
+#include "boxwood/accel/bih/bih.h"
 #include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/accel/kdtree/kdtree.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
@@ -33,7 +35,7 @@ void parallel_chunks(std::size_t n, int threads, Body&& body) {
 
 }  // namespace
 
-std::vector<std::string> accel_names() { return {"brute", "bvh"}; }
+std::vector<std::string> accel_names() { return {"brute", "bvh", "kdtree", "bih"}; }
 
 std::vector<std::string> bvh_builder_names() {
     return {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
@@ -79,7 +81,8 @@ std::string to_string(TraversalKernel kernel) {
 void BuildOptions::validate() const {
     if (!contains_name(accel_names(), accel))
         throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join_names(accel_names()) + ")");
-    if (!contains_name(bvh_builder_names(), builder))
+    // Only the BVH has builders; other structures ignore the name (and report builder "").
+    if (accel == "bvh" && !contains_name(bvh_builder_names(), builder))
         throw InvalidArgument("unknown BVH builder '" + builder + "' (expected " +
                               join_names(bvh_builder_names()) + ")");
     if (leaf_size < 1 || leaf_size > 1024)
@@ -92,11 +95,19 @@ void BuildOptions::validate() const {
         throw InvalidArgument("SAH intersection cost must be a finite value > 0");
     if (threads < 0 || threads > 4096)
         throw InvalidArgument("thread count " + std::to_string(threads) + " is out of range (0..4096, 0 = all cores)");
+    if (kd_max_depth < 0 || kd_max_depth > 64)
+        throw InvalidArgument("kd-tree max depth " + std::to_string(kd_max_depth) + " is out of range (0..64, 0 = auto)");
+    if (!(kd_max_references >= 1.0f) || !(kd_max_references <= 1000.0f))
+        throw InvalidArgument("kd-tree reference cap must be between 1 and 1000 references per triangle");
+    if (!(kd_empty_bonus >= 0.0f) || !(kd_empty_bonus < 1.0f))
+        throw InvalidArgument("kd-tree empty-space bonus must be in [0, 1)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
     options.validate();
     if (options.accel == "brute") return std::make_unique<BruteForce>(triangles, options.triangle_test);
+    if (options.accel == "kdtree") return std::make_unique<KdTree>(triangles, options);
+    if (options.accel == "bih") return std::make_unique<Bih>(triangles, options);
     return std::make_unique<Bvh>(triangles, options);
 }
 

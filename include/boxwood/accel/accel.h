@@ -29,9 +29,9 @@ enum class TraversalKernel : std::uint8_t {
 
 /// Everything that selects and tunes an accelerator. Defaults are the documented ones.
 struct BuildOptions {
-    std::string accel = "bvh";           ///< brute | bvh
-    std::string builder = "binned-sah";  ///< median-alternate | median-longest | sweep-sah | binned-sah
-    int leaf_size = 4;                   ///< median: split while a node holds more; SAH: see docs
+    std::string accel = "bvh";           ///< brute | bvh | kdtree | bih
+    std::string builder = "binned-sah";  ///< BVH only: median-alternate | median-longest | sweep-sah | binned-sah
+    int leaf_size = 4;                   ///< BVH median: split while a node holds more; SAH: see docs; BIH too
     int bins = 32;                       ///< binned-sah: bins per axis (2..256)
     float sah_traversal_cost = 1.0f;     ///< SAH cost of one node traversal (build only)
     float sah_intersection_cost = 1.0f;  ///< SAH cost of one triangle test (build only)
@@ -39,6 +39,9 @@ struct BuildOptions {
     TraversalKernel kernel = TraversalKernel::iterative;
     TriangleTest triangle_test = TriangleTest::watertight;
     int threads = 0;                     ///< build threads; 0 = all cores
+    int kd_max_depth = 0;                ///< kdtree: depth cap (1..64); 0 = 8 + 1.3 log2(n), at most 64
+    float kd_max_references = 8.0f;      ///< kdtree: cap on references per triangle over the whole tree (1..1000)
+    float kd_empty_bonus = 0.2f;         ///< kdtree: SAH cost discount for a split with an empty side [0, 1)
 
     /// Throws InvalidArgument naming the parameter if a value is out of range or unknown.
     void validate() const;
@@ -56,6 +59,11 @@ struct AccelStats {
     std::uint64_t bytes = 0;      ///< memory of the structure (nodes + reordered triangles + ids)
     double build_ms = 0.0;
     double sah_cost = 0.0;        ///< DESIGN.md s.3: traversal and intersection costs fixed at 1
+    // Optional, for structures that may reference a triangle from several leaves (0 = not reported).
+    std::uint64_t references = 0;          ///< triangle references over all leaves
+    std::uint64_t depth_limit = 0;         ///< the depth cap the build ran with
+    std::uint64_t depth_limit_leaves = 0;  ///< leaves made because the depth cap was reached
+    std::uint64_t reference_limit_leaves = 0;  ///< leaves made because the reference cap was reached
 };
 
 /// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.

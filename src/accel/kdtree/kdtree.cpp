@@ -1,0 +1,134 @@
+// kD-tree traversal: front to back with a stack of far children (Havran's TA_B^rec reduced to
+// the common case), on conservative ray intervals (ray_interval.h). A triangle referenced by
+// several leaves is simply tested again where met (no mailbox): a retest returns the identical
+// hit, which the lowest-id tie rule leaves unchanged. A hit found in a leaf may lie beyond that
+// leaf; it is kept, and the traversal goes on until every remaining cell starts beyond the
+// closest hit by the cutoff margin, so the result is exactly brute force's (ties included).
+#include "boxwood/accel/kdtree/kdtree.h"
+
+#include "../ray_interval.h"
+#include "boxwood/core/check.h"
+
+namespace boxwood {
+
+template <TriangleTest Test, bool AnyHit, bool Count>
+bool KdTree::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) const {
+    using interval::starts_after;
+    if (nodes_.empty() || !is_valid_ray(ray)) return false;
+    const interval::IntervalRay r(ray);
+    float t0 = ray.tmin, t1 = ray.tmax;
+    if (!(t0 <= t1) || !interval::clip_to_box(bounds_, r, t0, t1)) return false;
+    const TriangleTester<Test> tester(ray);
+    const KdNode* nodes = nodes_.data();
+    const std::uint32_t* refs = references_.data();
+    const Triangle* tris = triangles_.data();
+    const std::uint32_t* prim_ids = prim_ids_.data();
+    float best_t = ray.tmax;
+    std::uint64_t visited = 0, tested = 0;
+
+    struct Entry {
+        std::uint32_t node;
+        float t0, t1;
+    };
+    Entry stack[66];  // at most one far child pushed per level; depth <= 64
+    int top = 0;
+    std::uint32_t current = 0;
+    bool found = false;
+    for (;;) {
+        bool at_leaf = true;
+        KdNode node = nodes[current];
+        for (;;) {
+            if constexpr (Count) visited++;
+            if (node.is_leaf()) break;
+            const int a = node.axis();
+            const float diff = node.split() - r.org[a];  // exact sign; zero only on the plane
+            const std::uint32_t left = current + 1, right = node.right_child();
+            if (diff == 0.0f) {
+                // Origin on the plane (an axis-parallel ray may lie in it): both sides, whole range.
+                stack[top++] = Entry{right, t0, t1};
+                current = left;
+            } else {
+                const bool below = diff > 0.0f;
+                const std::uint32_t near_child = below ? left : right, far_child = below ? right : left;
+                const bool toward = below ? r.dir[a] > 0.0f : r.dir[a] < 0.0f;
+                if (!toward) {
+                    current = near_child;  // moving away from (or parallel to) the plane
+                } else {
+                    const float ts = diff * r.inv_dir[a];  // > 0
+                    const float ts_hi = interval::widen_up(ts), ts_lo = interval::widen_down(ts);
+                    const bool visit_near = t0 <= ts_hi;
+                    const float far_t0 = ts_lo > t0 ? ts_lo : t0;
+                    const bool visit_far = far_t0 <= t1 && !starts_after(far_t0, best_t);
+                    if (visit_near) {
+                        if (visit_far) stack[top++] = Entry{far_child, far_t0, t1};
+                        current = near_child;
+                        t1 = ts_hi < t1 ? ts_hi : t1;
+                    } else if (visit_far) {
+                        current = far_child;
+                        t0 = far_t0;
+                    } else {
+                        at_leaf = false;
+                        break;
+                    }
+                }
+            }
+            BOXWOOD_DCHECK(top <= 65);
+            node = nodes[current];
+        }
+        if (at_leaf) {
+            const std::uint32_t first = node.first(), end = first + node.count();
+            if constexpr (Count) tested += node.count();
+            for (std::uint32_t i = first; i < end; ++i) {
+                const std::uint32_t index = refs[i];
+                TriangleHit h;
+                if (!tester(ray, tris[index], best_t, h)) continue;
+                if constexpr (AnyHit) {
+                    found = true;
+                    break;
+                } else {
+                    const std::uint32_t prim = prim_ids[index];
+                    // On exact ties keep the lower primitive id, as brute force does.
+                    if (h.t < best_t || prim < hit.prim) {
+                        best_t = h.t;
+                        hit = {h.t, prim, h.u, h.v};
+                        found = true;
+                    }
+                }
+            }
+            if (AnyHit && found) break;
+        }
+        while (top > 0 && starts_after(stack[top - 1].t0, best_t)) --top;
+        if (top == 0) break;
+        --top;
+        current = stack[top].node;
+        t0 = stack[top].t0;
+        t1 = stack[top].t1;
+    }
+    if constexpr (Count) {
+        counters->nodes_visited += visited;
+        counters->triangles_tested += tested;
+    }
+    return found;
+}
+
+Hit KdTree::intersect(const Ray& ray) const {
+    Hit hit;
+    if (test_ == TriangleTest::watertight) traverse<TriangleTest::watertight, false, false>(ray, hit, nullptr);
+    else traverse<TriangleTest::moller_trumbore, false, false>(ray, hit, nullptr);
+    return hit;
+}
+
+bool KdTree::occluded(const Ray& ray) const {
+    Hit hit;
+    return test_ == TriangleTest::watertight ? traverse<TriangleTest::watertight, true, false>(ray, hit, nullptr)
+                                             : traverse<TriangleTest::moller_trumbore, true, false>(ray, hit, nullptr);
+}
+
+Hit KdTree::intersect_counted(const Ray& ray, TraversalCounters& counters) const {
+    Hit hit;
+    if (test_ == TriangleTest::watertight) traverse<TriangleTest::watertight, false, true>(ray, hit, &counters);
+    else traverse<TriangleTest::moller_trumbore, false, true>(ray, hit, &counters);
+    return hit;
+}
+
+}  // namespace boxwood
