@@ -74,6 +74,7 @@ private:
             stats_.depth_limit_leaves++;
             return make_leaf(index, begin, end, volume, depth);
         }
+        if (depth + 16 < Bih::max_depth && cut_empty_space(index, begin, end, volume, split_box, depth)) return;
         int axis = 0;
         std::uint32_t middle = begin;
         float mid = 0.0f;
@@ -112,6 +113,55 @@ private:
         build(child, begin, middle, left_volume, left_split, depth + 1);
         build(child + 1, middle, end, right_volume, right_split, depth + 1);
     }
+
+    /// Our addition to the paper's scheme: a node's volume is clipped on one side of one axis per
+    /// level, so it can stay far larger than its triangles. When the emptiest side of the volume
+    /// is more than empty_cut_fraction of its extent, a node with one live child (the volume
+    /// trimmed to the triangles on that side) and an empty leaf cuts it away. Returns true if it
+    /// made such a node (and built below it).
+    bool cut_empty_space(std::uint32_t index, std::uint32_t begin, std::uint32_t end, const BBox& volume,
+                         const BBox& split_box, int depth) {
+        BBox objects;
+        for (std::uint32_t i = begin; i < end; ++i) objects.extend(boxes_[order_[i]]);
+        int best_axis = -1;
+        bool best_upper = false;
+        double best_gap = empty_cut_fraction;
+        for (int a = 0; a < 3; ++a) {
+            const double e = double(volume.hi[a]) - double(volume.lo[a]);
+            if (!(e > 0.0)) continue;
+            const double gap_lo = (double(objects.lo[a]) - double(volume.lo[a])) / e;
+            const double gap_hi = (double(volume.hi[a]) - double(objects.hi[a])) / e;
+            if (gap_lo > best_gap) best_gap = gap_lo, best_axis = a, best_upper = false;
+            if (gap_hi > best_gap) best_gap = gap_hi, best_axis = a, best_upper = true;
+        }
+        if (best_axis < 0) return false;
+        const int a = best_axis;
+        BOXWOOD_CHECK(nodes_.size() + 2 < (std::size_t(1) << 30));
+        const std::uint32_t child = std::uint32_t(nodes_.size());
+        nodes_.push_back({});
+        nodes_.push_back({});
+        BBox trimmed = volume;
+        std::uint32_t live, empty;
+        if (best_upper) {
+            // Left child: everything (x <= objects.hi); right child: empty, never reached.
+            nodes_[index] = BihNode{std::uint32_t(a) | child << 2, 0, {objects.hi[a], infinity}};
+            trimmed.hi[a] = objects.hi[a];
+            live = child, empty = child + 1;
+        } else {
+            nodes_[index] = BihNode{std::uint32_t(a) | child << 2, 0, {-infinity, objects.lo[a]}};
+            trimmed.lo[a] = objects.lo[a];
+            live = child + 1, empty = child;
+        }
+        stats_.sah_cost += weight(volume);
+        BBox nothing = volume;
+        if (best_upper) nothing.lo[a] = objects.hi[a];
+        else nothing.hi[a] = objects.lo[a];
+        make_leaf(empty, begin, begin, nothing, depth + 1);
+        build(live, begin, end, trimmed, split_box, depth + 1);
+        return true;
+    }
+
+    static constexpr double empty_cut_fraction = 0.2;
 
     std::vector<BihNode>& nodes_;
     AccelStats& stats_;
