@@ -39,12 +39,13 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
     app.add_option("--accel", args.accel, "Acceleration structure: " + join_names(accel_names()))
         ->capture_default_str()
         ->group(accel_group);
-    app.add_option("--builder", args.builder, "BVH builder: " + join_names(bvh_builder_names()))
+    app.add_option("--builder", args.builder,
+                   "BVH builder: " + join_names(bvh_builder_names()) + " (other structures ignore it)")
         ->capture_default_str()
         ->group(accel_group);
     app.add_option("--leaf-size", args.leaf_size,
                    "BVH leaf size: median builders split while a node holds more triangles; "
-                   "SAH builders also stop when no split beats the leaf")
+                   "SAH builders also stop when no split beats the leaf. BIH: the same as median")
         ->capture_default_str()
         ->group(accel_group);
     app.add_option("--bins", args.bins, "Bins per axis for binned-sah (2..256)")
@@ -72,6 +73,19 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
         ->capture_default_str()
         ->group(accel_group);
     app.add_option("--threads", args.threads, "Threads for building and tracing; 0 = all cores")
+        ->capture_default_str()
+        ->group(accel_group);
+    app.add_option("--kd-max-depth", args.kd_max_depth,
+                   "kdtree: depth cap 1..64; 0 = 8 + 1.3 log2(triangles), at most 64")
+        ->capture_default_str()
+        ->group(accel_group);
+    app.add_option("--kd-max-refs", args.kd_max_refs,
+                   "kdtree: cap on triangle references over all leaves, per triangle (1..1000); "
+                   "a split that would exceed it makes a leaf")
+        ->capture_default_str()
+        ->group(accel_group);
+    app.add_option("--kd-empty-bonus", args.kd_empty_bonus,
+                   "kdtree: SAH discount [0, 1) for a split that cuts off empty space")
         ->capture_default_str()
         ->group(accel_group);
 }
@@ -102,11 +116,18 @@ BuildOptions to_build_options(const AccelArgs& args) {
     check_field("--sah-intersection-cost", args.sah_intersection_cost,
                 [&](BuildOptions& o) { o.sah_intersection_cost = args.sah_intersection_cost; });
     check_field("--threads", args.threads, [&](BuildOptions& o) { o.threads = args.threads; });
+    check_field("--kd-max-depth", args.kd_max_depth, [&](BuildOptions& o) { o.kd_max_depth = args.kd_max_depth; });
+    check_field("--kd-max-refs", args.kd_max_refs, [&](BuildOptions& o) { o.kd_max_references = args.kd_max_refs; });
+    check_field("--kd-empty-bonus", args.kd_empty_bonus,
+                [&](BuildOptions& o) { o.kd_empty_bonus = args.kd_empty_bonus; });
     options.leaf_size = args.leaf_size;
     options.bins = args.bins;
     options.sah_traversal_cost = args.sah_traversal_cost;
     options.sah_intersection_cost = args.sah_intersection_cost;
     options.threads = args.threads;
+    options.kd_max_depth = args.kd_max_depth;
+    options.kd_max_references = args.kd_max_refs;
+    options.kd_empty_bonus = args.kd_empty_bonus;
     // Any rule that involves several fields at once.
     options.validate();
     return options;

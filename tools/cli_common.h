@@ -24,14 +24,18 @@ struct AccelArgs {
     float sah_traversal_cost = 1.0f;
     float sah_intersection_cost = 1.0f;
     int threads = 0;
+    int kd_max_depth = 0;
+    float kd_max_refs = 8.0f;
+    float kd_empty_bonus = 0.2f;
 };
 
 /// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
-/// --sah-traversal-cost, --sah-intersection-cost and --threads to `app`.
+/// --sah-traversal-cost, --sah-intersection-cost, --threads and the kD-tree's --kd-max-depth,
+/// --kd-max-refs and --kd-empty-bonus to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);
 
 /// Converts and validates the options. Throws InvalidArgument whose message starts with the
-/// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh)").
+/// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh, kdtree, bih)").
 BuildOptions to_build_options(const AccelArgs& args);
 
 /// Milliseconds since `start`.

@@ -12,6 +12,7 @@
 
 #include "bench_harness.h"
 #include "boxwood/core/error.h"
+#include "boxwood/core/strings.h"
 #include "commands.h"
 
 namespace boxwood::cli {
@@ -73,7 +74,8 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         "--reps passes after a warm-up) on 1 and on all threads, and nodes/triangles per ray. With no "
         "SCENE, uses the built-in scene.");
     cmd->add_option("SCENE", args.scene, "Scene file: .obj, .ply, .gltf or .glb (default: the built-in scene)");
-    cmd->add_option("--accel", args.accel, "Accelerators: brute, bvh, a comma list, or all")->capture_default_str();
+    cmd->add_option("--accel", args.accel, "Accelerators: " + join_names(accel_names()) + ", a comma list, or all")
+        ->capture_default_str();
     cmd->add_option("--builder", args.builder, "BVH builders: a name, a comma list, or all")->capture_default_str();
     cmd->add_option("--variants", args.variants,
                     "Extra rows besides each builder's fast kernel (the recursive kernel and each other "
@@ -107,6 +109,12 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         ->capture_default_str();
     cmd->add_option("--leaf-size", args.accel_args.leaf_size, "BVH leaf size")->capture_default_str();
     cmd->add_option("--bins", args.accel_args.bins, "Bins per axis for binned-sah (2..256)")->capture_default_str();
+    cmd->add_option("--kd-max-depth", args.accel_args.kd_max_depth, "kdtree: depth cap 1..64 (0 = auto)")
+        ->capture_default_str();
+    cmd->add_option("--kd-max-refs", args.accel_args.kd_max_refs, "kdtree: references per triangle cap (1..1000)")
+        ->capture_default_str();
+    cmd->add_option("--kd-empty-bonus", args.accel_args.kd_empty_bonus, "kdtree: empty-space SAH bonus [0, 1)")
+        ->capture_default_str();
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();

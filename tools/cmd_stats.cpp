@@ -69,6 +69,17 @@ int run_stats(const StatsArgs& args) {
         j["max_depth"] = stats.max_depth;
         j["bytes"] = stats.bytes;
         j["bytes_per_triangle"] = bytes_per_triangle;
+        if (stats.references > 0) j["references"] = stats.references;
+        if (stats.accel == "kdtree") {
+            j["kd_max_depth"] = options.kd_max_depth;
+            j["kd_max_refs"] = options.kd_max_references;
+            j["kd_empty_bonus"] = options.kd_empty_bonus;
+            j["reference_limit_leaves"] = stats.reference_limit_leaves;
+        }
+        if (stats.depth_limit > 0) {
+            j["depth_limit"] = stats.depth_limit;
+            j["depth_limit_leaves"] = stats.depth_limit_leaves;
+        }
         std::cout << j.dump(2) << '\n';
         return 0;
     }
@@ -85,10 +96,8 @@ int run_stats(const StatsArgs& args) {
     row("triangles", std::to_string(stats.triangles));
     row("degenerate", std::to_string(stats.degenerate));
     row("accel", stats.accel);
-    if (is_bvh) {
-        row("builder", stats.builder);
-        row("leaf size", std::to_string(options.leaf_size));
-    }
+    if (is_bvh) row("builder", stats.builder);
+    if (is_bvh || stats.accel == "bih") row("leaf size", std::to_string(options.leaf_size));
     row("load", num("%.1f ms", load_ms));
     row("build", num("%.1f ms", stats.build_ms));
     row("SAH cost", num("%.3f", stats.sah_cost));
@@ -96,6 +105,15 @@ int run_stats(const StatsArgs& args) {
     row("leaves", std::to_string(stats.leaves));
     row("max depth", std::to_string(stats.max_depth));
     row("bytes", std::to_string(stats.bytes) + num(" (%.1f per triangle)", bytes_per_triangle));
+    if (stats.references > 0)
+        row("references", std::to_string(stats.references) +
+                              num(" (%.2f per triangle)", stats.triangles ? double(stats.references) / double(stats.triangles) : 0.0));
+    if (stats.depth_limit > 0)
+        row("depth limit", std::to_string(stats.depth_limit) + " (" + std::to_string(stats.depth_limit_leaves) +
+                               " leaves made there)");
+    if (stats.accel == "kdtree")
+        row("reference limit", num("%g per triangle", options.kd_max_references) + " (" +
+                                   std::to_string(stats.reference_limit_leaves) + " leaves made there)");
     return 0;
 }
 
