@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <set>
 
+#include "boxwood/accel/bih/bih.h"
+#include "boxwood/accel/brute_force.h"
 #include "boxwood/accel/kdtree/kdtree.h"
 #include "boxwood/core/error.h"
 #include "synthetic.h"
@@ -125,16 +128,16 @@ void check_structure(const KdTree& kd, const std::vector<Triangle>& input) {
     EXPECT_EQ(s.references, kd.references().size());
     EXPECT_NEAR(s.sah_cost, r.sah, 1e-9 * r.sah);
     EXPECT_EQ(s.bytes, kd.nodes().size() * 8 + kd.references().size() * 4 + kd.triangles().size() * 40);
-    // Every non-degenerate triangle referenced at least once, ids in order.
+    // Every non-degenerate triangle referenced at least once, each id once, with its triangle.
     std::set<std::uint32_t> referenced(kd.references().begin(), kd.references().end());
     EXPECT_EQ(referenced.size(), kd.triangles().size());
+    std::set<std::uint32_t> ids(kd.prim_ids().begin(), kd.prim_ids().end());
+    EXPECT_EQ(ids.size(), kd.triangles().size());
     for (std::size_t i = 0; i < kd.triangles().size(); ++i) {
         const std::uint32_t id = kd.prim_ids()[i];
         ASSERT_LT(id, input.size());
         EXPECT_FALSE(is_degenerate(input[id]));
-        if (i > 0) {
-            EXPECT_LT(kd.prim_ids()[i - 1], id);
-        }
+        EXPECT_EQ(std::memcmp(&kd.triangles()[i], &input[id], sizeof(Triangle)), 0);
     }
     check_coverage(kd);
 }
@@ -237,6 +240,44 @@ TEST(KdTreeStructure, ReferenceCapBoundsMemoryOnAdversarialInput) {
         // Nodes are bounded through the references too: every empty leaf hangs off a chain
         // (at most the depth cap long) above a non-empty one, so nodes <= 2 * 65 * references.
         EXPECT_LE(kd.stats().nodes, 2 * 65 * kd.stats().references);
+    }
+}
+
+TEST(KdTreeAndBih, RayIntervalsOfAnySignMatchBruteForce) {
+    // tmin < 0 (the segment behind the origin: the ray crosses planes at negative t), tmin > 0
+    // (starting past some cells) and tmax ending inside cells, on a soup and on axis quads.
+    std::vector<std::vector<Triangle>> scenes = {test::random_soup(2000, 11), test::axis_aligned_quads(5)};
+    for (const auto& tris : scenes) {
+        const BBox box = test::bounds_of(tris);
+        std::vector<Ray> rays = test::random_rays(box, 3000, 5);
+        const auto parallel = test::axis_parallel_rays(box, 1000, 6);
+        rays.insert(rays.end(), parallel.begin(), parallel.end());
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+        const float scale = std::max({box.extent().x, box.extent().y, box.extent().z});
+        for (Ray& r : rays) {
+            const float a = u(rng) * scale / length(r.dir), b = u(rng) * scale / length(r.dir);
+            r.tmin = std::min(a, b);
+            r.tmax = std::max(a, b);
+        }
+        const BruteForce brute(tris, TriangleTest::watertight);
+        for (const char* name : {"kdtree", "bih"}) {
+            BuildOptions options;
+            options.accel = name;
+            const auto accel = build_accel(tris, options);
+            std::size_t differing = 0, hits = 0, negative_hits = 0;
+            for (const Ray& r : rays) {
+                const Hit want = brute.intersect(r), got = accel->intersect(r);
+                hits += want.is_hit();
+                negative_hits += want.is_hit() && want.t < 0.0f;
+                const bool same = want.prim == got.prim &&
+                                  (!want.is_hit() || (want.t == got.t && want.u == got.u && want.v == got.v));
+                differing += !same || brute.occluded(r) != accel->occluded(r);
+            }
+            EXPECT_EQ(differing, 0u) << name;
+            EXPECT_GT(negative_hits, 20u) << name << ": the case must hit behind origins";
+            EXPECT_GT(hits, rays.size() / 20) << name;
+        }
     }
 }
 

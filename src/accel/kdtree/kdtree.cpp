@@ -6,6 +6,8 @@
 // closest hit by the cutoff margin, so the result is exactly brute force's (ties included).
 #include "boxwood/accel/kdtree/kdtree.h"
 
+#include <algorithm>
+
 #include "../ray_interval.h"
 #include "boxwood/core/check.h"
 
@@ -42,34 +44,36 @@ bool KdTree::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) con
             if (node.is_leaf()) break;
             const int a = node.axis();
             const float diff = node.split() - r.org[a];  // exact sign; zero only on the plane
+            const float d = r.dir[a];
             const std::uint32_t left = current + 1, right = node.right_child();
-            if (diff == 0.0f) {
-                // Origin on the plane (an axis-parallel ray may lie in it): both sides, whole range.
-                stack[top++] = Entry{right, t0, t1};
-                current = left;
-            } else {
-                const bool below = diff > 0.0f;
-                const std::uint32_t near_child = below ? left : right, far_child = below ? right : left;
-                const bool toward = below ? r.dir[a] > 0.0f : r.dir[a] < 0.0f;
-                if (!toward) {
-                    current = near_child;  // moving away from (or parallel to) the plane
+            if (d == 0.0f) {
+                // Parallel to the plane: the origin's side only; an origin on the plane (the ray
+                // lies in it and may touch triangles on either side) visits both, whole range.
+                if (diff == 0.0f) {
+                    stack[top++] = Entry{right, t0, t1};
+                    current = left;
                 } else {
-                    const float ts = diff * r.inv_dir[a];  // > 0
-                    const float ts_hi = interval::widen_up(ts), ts_lo = interval::widen_down(ts);
-                    const bool visit_near = t0 <= ts_hi;
-                    const float far_t0 = ts_lo > t0 ? ts_lo : t0;
-                    const bool visit_far = far_t0 <= t1 && !starts_after(far_t0, best_t);
-                    if (visit_near) {
-                        if (visit_far) stack[top++] = Entry{far_child, far_t0, t1};
-                        current = near_child;
-                        t1 = ts_hi < t1 ? ts_hi : t1;
-                    } else if (visit_far) {
-                        current = far_child;
-                        t0 = far_t0;
-                    } else {
-                        at_leaf = false;
-                        break;
-                    }
+                    current = diff > 0.0f ? left : right;
+                }
+            } else {
+                // The ray is on `first`'s side for t < ts and on `second`'s for t > ts, whatever
+                // the signs of ts and t (tmin may be negative).
+                const std::uint32_t first = d > 0.0f ? left : right, second = d > 0.0f ? right : left;
+                const float ts = diff * r.inv_dir[a];
+                const float first_t1 = std::min(t1, interval::widen_up(ts));
+                const float second_t0 = std::max(t0, interval::widen_down(ts));
+                const bool visit_first = t0 <= first_t1;
+                const bool visit_second = second_t0 <= t1 && !starts_after(second_t0, best_t);
+                if (visit_first) {
+                    if (visit_second) stack[top++] = Entry{second, second_t0, t1};
+                    current = first;
+                    t1 = first_t1;
+                } else if (visit_second) {
+                    current = second;
+                    t0 = second_t0;
+                } else {
+                    at_leaf = false;
+                    break;
                 }
             }
             BOXWOOD_DCHECK(top <= 65);

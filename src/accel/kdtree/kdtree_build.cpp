@@ -326,6 +326,26 @@ KdTree::KdTree(std::span<const Triangle> triangles, const BuildOptions& options)
     if (!triangles_.empty()) {
         KdBuilder builder(triangles_, options, nodes_, references_, stats_);
         builder.run(bounds_);
+        // Renumber the triangles in the order the leaves first reference them, so a leaf's
+        // triangles mostly sit next to each other in memory (bunny, random rays: the triangle
+        // loads were a third of the traversal time before).
+        constexpr std::uint32_t unset = 0xFFFFFFFFu;
+        std::vector<std::uint32_t> new_index(triangles_.size(), unset);
+        std::vector<Triangle> tris;
+        std::vector<std::uint32_t> ids;
+        tris.reserve(triangles_.size());
+        ids.reserve(triangles_.size());
+        for (std::uint32_t& ref : references_) {
+            if (new_index[ref] == unset) {
+                new_index[ref] = std::uint32_t(tris.size());
+                tris.push_back(triangles_[ref]);
+                ids.push_back(prim_ids_[ref]);
+            }
+            ref = new_index[ref];
+        }
+        BOXWOOD_CHECK(tris.size() == triangles_.size());
+        triangles_ = std::move(tris);
+        prim_ids_ = std::move(ids);
     }
     nodes_.shrink_to_fit();
     references_.shrink_to_fit();
