@@ -1,5 +1,5 @@
-// kD-tree traversal: front to back with a stack of far children (Havran's TA_B^rec reduced to
-// the common case), on conservative ray intervals (ray_interval.h). A triangle referenced by
+// kD-tree traversal: front to back with a stack of far children (the classic sequential scheme),
+// on conservative ray intervals (ray_interval.h). A triangle referenced by
 // several leaves is simply tested again where met (no mailbox): a retest returns the identical
 // hit, which the lowest-id tie rule leaves unchanged. A hit found in a leaf may lie beyond that
 // leaf; it is kept, and the traversal goes on until every remaining cell starts beyond the
