@@ -41,7 +41,9 @@ inline std::string write_input(const std::string& name, const std::uint8_t* data
 inline void trace_small_scene(const Scene& scene) {
     if (scene.triangle_count() > 2000) return;  // keep executions fast
     const std::vector<Triangle> triangles = scene.triangles();
-    const auto bvh = build_accel(triangles, BuildOptions{});
+    BuildOptions bvh_options;
+    bvh_options.builder = "sweep-sah";  // serial: no thread pool start-up per input
+    const auto bvh = build_accel(triangles, bvh_options);
     BuildOptions brute_options;
     brute_options.accel = "brute";
     const auto brute = build_accel(triangles, brute_options);
