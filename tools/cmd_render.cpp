@@ -25,6 +25,7 @@
 #include "boxwood/render/integrator/integrator.h"
 #include "boxwood/render/renderer.h"
 #include "commands.h"
+#include "render_setup.h"
 
 namespace boxwood::cli {
 
@@ -167,6 +168,55 @@ void check_output(const std::string& out) {
         throw IoError(out + ": cannot write image: folder " + folder.string() + " does not exist");
 }
 
+}  // namespace
+
+Camera choose_camera(const Scene& scene, const std::string& scene_path, const std::string& camera_file, float fov_deg,
+                     float aspect, std::string* source) {
+    const bool builtin = scene_path.empty();
+    std::string camera_source;
+    std::optional<Camera> from_json;
+    if (!camera_file.empty()) {
+        from_json = camera_from_json(camera_file, scene_path, true);
+    } else if (!builtin && !scene.camera) {
+        const std::filesystem::path dir = std::filesystem::path(scene_path).parent_path();
+        for (const auto& candidate : {dir / "cameras.json", dir / ".." / "cameras.json"}) {
+            std::error_code ec;
+            if (!std::filesystem::is_regular_file(candidate, ec)) continue;
+            from_json = camera_from_json(candidate.string(), scene_path, false);
+            if (from_json) {
+                camera_source = candidate.string();
+                break;
+            }
+        }
+    }
+    Camera camera;
+    if (from_json) {
+        camera = *from_json;
+        if (camera_source.empty()) camera_source = camera_file;
+    } else if (scene.camera) {
+        camera = *scene.camera;
+        camera_source = builtin ? "built-in scene" : "the scene file";
+    } else {
+        camera = frame_bounds(scene.bounds(), fov_deg, aspect);
+        camera_source = "framing of the scene bounds";
+    }
+    if (source) *source = camera_source;
+    return camera;
+}
+
+MaterialMapping material_mapping_for(const std::string& scene_path) {
+    const std::string ext = std::filesystem::path(scene_path).extension().string();
+    return ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB" ? MaterialMapping::gltf : MaterialMapping::mtl;
+}
+
+Vec3 default_environment(const Scene& scene) {
+    bool has_emitters = false;
+    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
+    return has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1};
+}
+
+namespace {
+
 std::string format_seconds(double s) {
     char buf[32];
     if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
@@ -296,34 +346,9 @@ int run_render(const RenderArgs& a) {
     const bool builtin = a.scene.empty();
     const Scene scene = builtin ? make_default_render_scene() : load_scene(a.scene);
     const std::string scene_name = builtin ? "built-in" : a.scene;
-    Camera camera;
     std::string camera_source;
     const float aspect = float(a.width) / float(a.height);
-    std::optional<Camera> from_json;
-    if (!a.camera_file.empty()) {
-        from_json = camera_from_json(a.camera_file, a.scene, true);
-    } else if (!builtin && !scene.camera) {
-        const std::filesystem::path dir = std::filesystem::path(a.scene).parent_path();
-        for (const auto& candidate : {dir / "cameras.json", dir / ".." / "cameras.json"}) {
-            std::error_code ec;
-            if (!std::filesystem::is_regular_file(candidate, ec)) continue;
-            from_json = camera_from_json(candidate.string(), a.scene, false);
-            if (from_json) {
-                camera_source = candidate.string();
-                break;
-            }
-        }
-    }
-    if (from_json) {
-        camera = *from_json;
-        if (camera_source.empty()) camera_source = a.camera_file;
-    } else if (scene.camera) {
-        camera = *scene.camera;
-        camera_source = builtin ? "built-in scene" : "the scene file";
-    } else {
-        camera = frame_bounds(scene.bounds(), a.fov.value_or(40.0f), aspect);
-        camera_source = "framing of the scene bounds";
-    }
+    Camera camera = choose_camera(scene, a.scene, a.camera_file, a.fov.value_or(40.0f), aspect, &camera_source);
     const bool moved = eye || target;
     if (eye) camera.eye = *eye;
     if (target) camera.target = *target;
@@ -348,12 +373,8 @@ int run_render(const RenderArgs& a) {
     // 3. Build.
     log_line(a.quiet, "loaded " + scene_name + ": " + std::to_string(scene.triangle_count()) + " triangles (" +
                           format_seconds(ms_since(start) / 1e3) + ")");
-    bool has_emitters = false;
-    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-    const Vec3 environment = env ? *env : (has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1});
-    const std::string ext = std::filesystem::path(a.scene).extension().string();
-    const MaterialMapping mapping = (ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB")
-                                        ? MaterialMapping::gltf : MaterialMapping::mtl;
+    const Vec3 environment = env ? *env : default_environment(scene);
+    const MaterialMapping mapping = material_mapping_for(a.scene);
     start = std::chrono::steady_clock::now();
     const RenderScene rs = RenderScene::build(scene, build, mapping, environment);
     log_line(a.quiet, "built " + build.accel + (build.accel == "bvh" ? " (" + build.builder + ")" : "") + " in " +

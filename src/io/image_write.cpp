@@ -93,4 +93,24 @@ void write_exr(const std::string& path, int width, int height, const std::vector
     commit(temp, path);
 }
 
+void write_pfm(const std::string& path, int width, int height, std::span<const float> values) {
+    if (width <= 0 || height <= 0 || values.size() != std::size_t(width) * std::size_t(height))
+        throw IoError(path + ": bad image size for PFM");
+    // Greyscale PFM: "Pf", the size, -1 (little-endian), then rows from the bottom up.
+    std::string bytes = "Pf\n" + std::to_string(width) + " " + std::to_string(height) + "\n-1\n";
+    const std::size_t header = bytes.size(), row = std::size_t(width) * sizeof(float);
+    bytes.resize(header + row * std::size_t(height));
+    for (int y = 0; y < height; ++y)
+        std::memcpy(&bytes[header + row * std::size_t(height - 1 - y)], values.data() + std::size_t(y) * std::size_t(width), row);
+    const std::string temp = temp_name(path);
+    std::FILE* f = std::fopen(temp.c_str(), "wb");
+    if (!f) throw IoError(path + ": cannot write image: " + std::strerror(errno));
+    const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    if (std::fclose(f) != 0 || !ok) {
+        std::remove(temp.c_str());
+        throw IoError(path + ": cannot write image (disk full?)");
+    }
+    commit(temp, path);
+}
+
 }  // namespace boxwood

@@ -8,6 +8,7 @@ add_library(boxwood_render STATIC
   film/film.cpp
   render_scene.cpp
   renderer.cpp
+  analysis/convergence.cpp
 )
 target_include_directories(boxwood_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(boxwood_render PUBLIC boxwood_accel boxwood_io TBB::tbb PRIVATE boxwood_warnings)

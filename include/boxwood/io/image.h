@@ -17,6 +17,9 @@ struct ImageChannel {
 
 /// Writes 8-bit RGB (3 bytes per pixel, rows top to bottom) as PNG. Throws IoError naming the file.
 void write_png(const std::string& path, int width, int height, std::span<const std::uint8_t> rgb);
+/// Writes one float32 channel as a little-endian greyscale PFM (rows stored bottom-up, as the
+/// format says), atomically. Throws IoError.
+void write_pfm(const std::string& path, int width, int height, std::span<const float> values);
 /// Writes float32 channels as a ZIP-compressed scanline OpenEXR. Throws IoError.
 void write_exr(const std::string& path, int width, int height, const std::vector<ImageChannel>& channels);
 

@@ -223,13 +223,23 @@ public:
     Hammersley(int spp, std::uint64_t seed) : Sampler(spp, seed) {}
     std::unique_ptr<Sampler> clone() const override { return std::make_unique<Hammersley>(*this); }
     Vec2f sample_2d(std::uint32_t dimension) override {
-        // (i/N, radical inverse base 2 with a random digital (XOR) shift): the XOR keeps the
-        // (0,m,2)-net property when N = 2^m. Padded dimensions also shift i/N toroidally.
+        // (i/N, radical inverse base 2), both randomised per (seed, pixel, dimension): y by a
+        // random digital (XOR) shift; x by one too when N = 2^m (i/N is then the m-bit fixed
+        // point i << (32 - m)), so the (0,m,2)-net property is kept, else by a toroidal
+        // (Cranley-Patterson) shift, which keeps one point per column of width 1/N. Without
+        // the x shift every trial would put its points on the same columns i/N: a pattern
+        // varying along x only would see no variance across seeds, only a fixed bias.
         const std::uint64_t k = key(dimension);
         const std::uint32_t i = padded_index(index_, dimension, spp_, k);
-        double x = double(i) / spp_;
-        if (dimension != 0) x = frac(x + to_unit(std::uint32_t(mix64(k))));
-        return {unit(x), to_unit(sobol_bits(0, i) ^ std::uint32_t(k))};
+        const auto shift_x = std::uint32_t(mix64(k));
+        float x;
+        if (std::has_single_bit(std::uint32_t(spp_))) {
+            const int m = std::countr_zero(std::uint32_t(spp_));
+            x = to_unit((m == 0 ? 0u : i << (32 - m)) ^ shift_x);
+        } else {
+            x = unit(frac(double(i) / spp_ + to_unit(shift_x)));
+        }
+        return {x, to_unit(sobol_bits(0, i) ^ std::uint32_t(k))};
     }
 };
 
