@@ -19,6 +19,7 @@
 
 #include "boxwood/core/error.h"
 #include "boxwood/geometry/default_scene.h"
+#include "boxwood/io/image.h"
 #include "boxwood/io/import.h"
 #include "boxwood/render/camera/camera.h"
 #include "boxwood/render/film/film.h"
@@ -46,6 +47,9 @@ struct RenderArgs {
     std::string focus_surface = "plane", tone_map = "aces";
     float exposure = 0.0f;
     bool variance = false, quiet = false;
+    double target_error = 0.0;
+    int max_spp = 1024;
+    std::string spp_map;
     AccelArgs accel;
 };
 
@@ -252,6 +256,16 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
         ->capture_default_str()->group(image);
     cmd->add_option("--tonemap", a.tone_map, "PNG tone map for path: clamp, reinhard, aces")->capture_default_str()->group(image);
     cmd->add_option("--exposure", a.exposure, "PNG exposure in stops for path")->capture_default_str()->group(image);
+    cmd->add_option("--target-error", a.target_error,
+                    "Adaptive sampling: each pixel takes --spp samples (at least 2), then doubles its count until the "
+                    "standard error of its mean luminance (sqrt(sample variance / n)) is <= E or it reaches --max-spp. "
+                    "Needs a progressive sampler: random, halton, sobol or r2 (0 = off)")
+        ->capture_default_str()->group(image);
+    cmd->add_option("--max-spp", a.max_spp, "Adaptive sampling: the most samples a pixel takes (sobol: next power of two)")
+        ->capture_default_str()->group(image);
+    cmd->add_option("--spp-map", a.spp_map,
+                    "Adaptive sampling: write the samples taken per pixel to OUT.exr or OUT.pfm (counts) or OUT.png "
+                    "(grey, count / max-spp)")->group(image);
     cmd->add_flag("--variance", a.variance, "EXR: add a 'variance' channel (variance of each pixel's mean luminance)")->group(image);
 
     const std::string integ = "Integrator";
@@ -295,7 +309,15 @@ int run_render(const RenderArgs& a) {
     ro.seed = a.seed;
     ro.threads = a.accel.threads;
     ro.variance = a.variance;
+    ro.target_error = a.target_error;
+    ro.max_spp = a.max_spp;
     ro.validate();
+    if (!a.spp_map.empty()) {
+        if (ro.target_error <= 0.0) throw InvalidArgument("--spp-map " + a.spp_map + ": needs --target-error");
+        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        if (ext != ".exr" && ext != ".png" && ext != ".pfm")
+            throw InvalidArgument("--spp-map " + a.spp_map + ": unknown image format (expected .exr, .pfm or .png)");
+    }
     IntegratorParams ip;
     ip.kind = with_option("--integrator", a.integrator, [&] { return parse_integrator_kind(a.integrator); });
     if (a.max_depth < 1) throw InvalidArgument("--max-depth " + std::to_string(a.max_depth) + ": must be >= 1");
@@ -447,6 +469,11 @@ int run_render(const RenderArgs& a) {
                   stats.spp, a.sampler.c_str(), a.integrator.c_str(), format_seconds(stats.seconds).c_str(),
                   double(stats.rays) / 1e6, stats.seconds > 0 ? double(stats.rays) / stats.seconds / 1e6 : 0.0);
     log_line(a.quiet, buf);
+    if (ro.target_error > 0.0) {
+        std::snprintf(buf, sizeof buf, "adaptive: target error %g, mean %.1f spp per pixel (max %d)", ro.target_error,
+                      stats.mean_spp, stats.spp);
+        log_line(a.quiet, buf);
+    }
 
     // 5. Write.
     switch (ip.kind) {
@@ -465,6 +492,21 @@ int run_render(const RenderArgs& a) {
         log_line(a.quiet, buf);
     }
     write_film(film, a.output, display);
+    if (!a.spp_map.empty()) {
+        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        if (ext == ".exr") {
+            write_exr(a.spp_map, a.width, a.height, {ImageChannel{"spp", film.spp_map}});
+        } else if (ext == ".pfm") {
+            write_pfm(a.spp_map, a.width, a.height, film.spp_map);
+        } else {
+            std::vector<std::uint8_t> grey(film.spp_map.size() * 3);
+            for (std::size_t i = 0; i < film.spp_map.size(); ++i)
+                grey[3 * i] = grey[3 * i + 1] = grey[3 * i + 2] =
+                    std::uint8_t(std::lround(255.0 * std::min(1.0, double(film.spp_map[i]) / stats.spp)));
+            write_png(a.spp_map, a.width, a.height, grey);
+        }
+        log_line(a.quiet, "wrote spp map " + a.spp_map);
+    }
     if (!stats.complete) {
         std::fprintf(stderr, "boxwood render: interrupted: wrote a PARTIAL image (%d of %d tiles) to %s\n",
                      stats.tiles_done, stats.tiles_total, a.output.c_str());

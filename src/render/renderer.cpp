@@ -28,6 +28,17 @@ void RenderOptions::validate() const {
     if (height < 1) throw InvalidArgument("--height " + std::to_string(height) + ": must be >= 1");
     if (spp < 1) throw InvalidArgument("--spp " + std::to_string(spp) + ": must be >= 1");
     if (threads < 0) throw InvalidArgument("--threads " + std::to_string(threads) + ": must be >= 0");
+    if (!(target_error >= 0.0) || !std::isfinite(target_error))
+        throw InvalidArgument("--target-error " + std::to_string(target_error) + ": must be finite and >= 0");
+    if (target_error > 0.0) {
+        if (max_spp < spp)
+            throw InvalidArgument("--max-spp " + std::to_string(max_spp) + ": must be >= --spp " + std::to_string(spp));
+        if (max_spp > (1 << 24)) throw InvalidArgument("--max-spp " + std::to_string(max_spp) + ": at most 16777216");
+        if (sampler == SamplerKind::uniform || sampler == SamplerKind::stratified || sampler == SamplerKind::hammersley)
+            throw InvalidArgument("--target-error: sampler '" + to_string(sampler) +
+                                  "' is a fixed-size pattern whose prefixes are not spread over the pixel; use a "
+                                  "progressive one (random, halton, sobol, r2)");
+    }
     const double need = double(width) * double(height) * bytes_per_pixel;
     const double have = physical_memory_bytes();
     if (need > 0.5 * have || width > (1 << 20) || height > (1 << 20)) {
@@ -47,9 +58,14 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
             const RenderOptions& options, RenderStats* stats, const RenderControl& control) {
     options.validate();
     const auto start = std::chrono::steady_clock::now();
-    const std::unique_ptr<Sampler> prototype = make_sampler(options.sampler, options.spp, options.seed, options.rng);
-    const int spp = prototype->samples_per_pixel();
+    const bool adaptive = options.target_error > 0.0;
+    const std::unique_ptr<Sampler> prototype =
+        make_sampler(options.sampler, adaptive ? options.max_spp : options.spp, options.seed, options.rng);
+    const int spp = prototype->samples_per_pixel();  // adaptive: the most a pixel may take
+    // Adaptive: the first batch, then doubling (powers of two stay powers of two for sobol).
+    const int first_batch = adaptive ? std::min(spp, std::max(2, effective_spp(options.sampler, options.spp))) : spp;
     Film film(options.width, options.height, options.variance);
+    if (adaptive) film.spp_map.assign(std::size_t(options.width) * std::size_t(options.height), 0.0f);
     const int ts = options.tile_size;
     const int tiles_x = (options.width + ts - 1) / ts;
     const int tiles = tile_count(options);
@@ -58,7 +74,8 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
     const bool thin_lens = camera.params().aperture > 0.0f;  // generate_ray reads the lens sample
     const bool keep_variance = !film.variance.empty() && spp > 1;
-    const bool lookahead = !thin_lens && !prototype->in_order();
+    const bool track_luminance = keep_variance || adaptive;
+    const bool lookahead = !thin_lens && !prototype->in_order() && !adaptive;
     const bool integrator_draws = integrator.draws_samples();
 
     const auto render_tile = [&](int tile) {
@@ -89,7 +106,8 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                 // Box filter: the pixel value is the plain mean of its samples, summed in
                 // sample order so the result does not depend on scheduling.
                 double sum[3] = {0, 0, 0}, lum_sum = 0, lum_sq = 0;
-                for (int i = 0; i < spp; ++i) {
+                int count = first_batch;  // samples to take before the next convergence check
+                for (int i = 0; i < count; ++i) {
                     Ray ray;
                     if (lookahead) {
                         ray = pending;
@@ -116,20 +134,27 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                     sum[0] += value.x;
                     sum[1] += value.y;
                     sum[2] += value.z;
-                    if (keep_variance) {
+                    if (track_luminance) {
                         const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
                         lum_sum += lum;
                         lum_sq += lum * lum;
                     }
+                    if (adaptive && i + 1 == count && count < spp) {
+                        // Standard error of the mean so far; not there yet: double the count.
+                        const double n = count, mean = lum_sum / n;
+                        const double sample_var = std::max(0.0, (lum_sq - n * mean * mean) / (n - 1));
+                        if (std::sqrt(sample_var / n) > options.target_error) count = std::min(2 * count, spp);
+                    }
                 }
                 const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
                 for (int c = 0; c < 3; ++c)
-                    film.rgb[3 * p + std::size_t(c)] = float(spp == 1 ? sum[c] : sum[c] / spp);
-                if (keep_variance) {
-                    const double mean = lum_sum / spp;
-                    const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
-                    film.variance[p] = float(sample_var / spp);
+                    film.rgb[3 * p + std::size_t(c)] = float(count == 1 ? sum[c] : sum[c] / count);
+                if (keep_variance && count > 1) {
+                    const double mean = lum_sum / count;
+                    const double sample_var = std::max(0.0, (lum_sq - count * mean * mean) / (count - 1));
+                    film.variance[p] = float(sample_var / count);
                 }
+                if (adaptive) film.spp_map[p] = float(count);
                 film.done[p] = 1;
             }
         tiles_done.fetch_add(1, std::memory_order_relaxed);
@@ -153,6 +178,12 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
         stats->tiles_total = tiles;
         stats->complete = !cancelled.load() && tiles_done.load() == tiles;
         stats->spp = spp;
+        stats->mean_spp = spp;
+        if (adaptive) {
+            double total = 0;
+            for (float c : film.spp_map) total += c;
+            stats->mean_spp = total / double(film.spp_map.size());
+        }
     }
     return film;
 }

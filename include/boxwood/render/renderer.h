@@ -24,9 +24,16 @@ struct RenderOptions {
     int threads = 0;      ///< 0 = all cores
     int tile_size = 16;   ///< tile edge in pixels
     bool variance = false;  ///< keep the per-pixel variance channel
+    /// Adaptive sampling when > 0: each pixel takes `spp` samples (at least 2), then doubles its
+    /// count until the standard error of its mean luminance, sqrt(sample variance / n), is at
+    /// most target_error, or it reaches max_spp. Needs a progressive sampler (random, halton,
+    /// sobol, r2: any prefix of their sequence is well spread); the film gets an spp map.
+    double target_error = 0.0;
+    int max_spp = 1024;  ///< adaptive only: the most samples a pixel takes (sobol: rounded up to 2^k)
 
     /// Throws InvalidArgument naming the option and value: width/height < 1 or an image too
-    /// large for this machine's memory, spp < 1, threads < 0.
+    /// large for this machine's memory, spp < 1, threads < 0, target_error < 0 or not finite,
+    /// and with target_error > 0: max_spp < spp or a sampler that is not progressive.
     void validate() const;
 };
 
@@ -36,7 +43,8 @@ struct RenderStats {
     std::uint64_t rays = 0;  ///< every ray traced (camera, bounce, shadow, ao)
     int tiles_done = 0, tiles_total = 0;
     bool complete = false;  ///< false when cancelled part-way
-    int spp = 0;            ///< samples per pixel actually used
+    int spp = 0;            ///< samples per pixel actually used (adaptive: the largest count)
+    double mean_spp = 0.0;  ///< mean samples per pixel (adaptive sampling varies it)
 };
 
 /// Optional hooks: `cancel` is polled per pixel (a cancelled render leaves the remaining pixels

@@ -16,6 +16,7 @@ struct Film {
     std::vector<float> rgb;            ///< 3 floats per pixel: the mean of the samples (box filter)
     std::vector<float> variance;       ///< per pixel: variance of the mean of the luminance, or empty
     std::vector<std::uint8_t> done;    ///< per pixel: 1 once all its samples are in
+    std::vector<float> spp_map;        ///< per pixel: samples taken (adaptive sampling), or empty
 
     Film() = default;
     Film(int w, int h, bool keep_variance);
