@@ -119,7 +119,7 @@ CLI::App* add_convergence_command(CLI::App& app, ConvergenceArgs& a) {
     cmd->add_option("--fit-min-spp", a.fit_min_spp, "Fit the slope over the points with spp >= this")->capture_default_str();
     cmd->add_option("--csv", a.csv, "Also write sampler,spp,variance,mse,seconds rows to this CSV file");
     cmd->add_option("--variance-images", a.images,
-                    "Write each point's per-pixel variance (VARIANCE-<sampler>-<spp>.pfm) and the reference "
+                    "Write each point's per-pixel variance (variance-<sampler>-<spp>.pfm) and the reference "
                     "(reference.pfm) into this existing folder");
     cmd->add_flag("--json", a.json, "Print one JSON object on stdout (slopes, fits, points) and nothing else");
     cmd->add_flag("-q,--quiet", a.quiet, "No progress lines on stderr (errors are still reported)");

@@ -465,8 +465,8 @@ int run_render(const RenderArgs& a) {
     std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
 
     char buf[256];
-    std::snprintf(buf, sizeof buf, "rendered %dx%d, %d spp (%s), %s: %s, %.1f M rays, %.2f Mrays/s", a.width, a.height,
-                  stats.spp, a.sampler.c_str(), a.integrator.c_str(), format_seconds(stats.seconds).c_str(),
+    std::snprintf(buf, sizeof buf, "rendered %dx%d, %s%d spp (%s), %s: %s, %.1f M rays, %.2f Mrays/s", a.width, a.height,
+                  ro.target_error > 0.0 ? "up to " : "", stats.spp, a.sampler.c_str(), a.integrator.c_str(), format_seconds(stats.seconds).c_str(),
                   double(stats.rays) / 1e6, stats.seconds > 0 ? double(stats.rays) / stats.seconds / 1e6 : 0.0);
     log_line(a.quiet, buf);
     if (ro.target_error > 0.0) {
