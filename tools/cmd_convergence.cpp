@@ -99,7 +99,8 @@ CLI::App* add_convergence_command(CLI::App& app, ConvergenceArgs& a) {
                     "squared error against a reference, average them over the image (or --region), and fit the "
                     "log-log slope of variance against spp with a 95% interval. Targets: a procedural --pattern "
                     "seen through the camera's pixel samples (exact pixel integrals as reference), or the pixels of "
-                    "a real render of SCENE with --integrator (reference: a --reference-spp sobol render). With no "
+                    "a real render of SCENE with --integrator through the camera render would choose, as a pinhole "
+                    "(reference: a --reference-spp sobol render). With no "
                     "SCENE and no --pattern the target is the ") + default_pattern + " pattern.");
     cmd->add_option("SCENE", a.scene, "Scene file: .obj, .ply, .gltf or .glb, or 'builtin' for the built-in scene");
     cmd->add_option("--pattern", a.pattern, "Procedural target: " + join_names(pattern_names()));
@@ -171,6 +172,11 @@ int run_convergence_command(const ConvergenceArgs& a) {
     }
     if (!a.images.empty() && !std::filesystem::is_directory(a.images))
         throw IoError(a.images + ": --variance-images folder does not exist");
+    if (!a.csv.empty()) {  // fail before the measurement, not after it
+        const std::filesystem::path folder = std::filesystem::path(a.csv).parent_path();
+        if (!folder.empty() && !std::filesystem::is_directory(folder))
+            throw IoError(a.csv + ": cannot write CSV: folder " + folder.string() + " does not exist");
+    }
 
     // 2. The target: a pattern with exact pixel integrals, or a scene and its reference render.
     std::vector<double> reference;

@@ -141,6 +141,12 @@ TEST(CliConvergence, BadArgumentsExitTwo) {
     const CliResult missing = run_cli("convergence /nonexistent/scene.obj" + small);
     EXPECT_EQ(missing.status, 1) << missing.err;
     EXPECT_NE(missing.err.find("/nonexistent/scene.obj"), std::string::npos) << missing.err;
+    // Unwritable outputs fail before the measurement (exit 1, naming the path).
+    const CliResult csv = run_cli("convergence --csv /nonexistent/dir/c.csv" + small);
+    EXPECT_EQ(csv.status, 1) << csv.err;
+    EXPECT_NE(csv.err.find("/nonexistent/dir/c.csv"), std::string::npos) << csv.err;
+    const CliResult images = run_cli("convergence --variance-images /nonexistent/dir" + small);
+    EXPECT_EQ(images.status, 1) << images.err;
 }
 
 // ---- render --target-error ----
