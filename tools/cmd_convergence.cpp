@@ -40,6 +40,7 @@ struct ConvergenceArgs {
     std::uint64_t seed = 0;
     bool json = false, quiet = false;
     AccelArgs accel;
+    std::vector<CLI::Option*> scene_only;  ///< options that mean nothing for a pattern
 };
 
 ConvergenceArgs convergence_args;
@@ -109,14 +110,15 @@ CLI::App* add_convergence_command(CLI::App& app, ConvergenceArgs& a) {
     cmd->add_option("--spp", a.spp, "Comma-separated samples per pixel, each >= 1 (rounded per sampler as render does)")
         ->capture_default_str();
     cmd->add_option("--trials", a.trials, "Independent trials M per (sampler, spp), >= 2")->capture_default_str();
-    cmd->add_option("--integrator", a.integrator, "With SCENE: " + join_names(integrator_names()))->capture_default_str();
-    cmd->add_option("--max-depth", a.max_depth, "With SCENE and path: path segments")->capture_default_str();
+    a.scene_only.push_back(
+        cmd->add_option("--integrator", a.integrator, "With SCENE: " + join_names(integrator_names()))->capture_default_str());
+    a.scene_only.push_back(cmd->add_option("--max-depth", a.max_depth, "With SCENE and path: path segments")->capture_default_str());
     cmd->add_option("--width", a.width, "Image width in pixels")->capture_default_str();
     cmd->add_option("--height", a.height, "Image height in pixels")->capture_default_str();
     cmd->add_option("--region", a.region, "Average over pixels [x0,x1) x [y0,y1) given as x0,y0,x1,y1 (default: all)");
     cmd->add_option("--seed", a.seed, "Base seed: trial t uses seed+t")->capture_default_str();
-    cmd->add_option("--reference-spp", a.reference_spp, "With SCENE: spp of the sobol reference render")
-        ->capture_default_str();
+    a.scene_only.push_back(cmd->add_option("--reference-spp", a.reference_spp, "With SCENE: spp of the sobol reference render")
+                               ->capture_default_str());
     cmd->add_option("--fit-min-spp", a.fit_min_spp, "Fit the slope over the points with spp >= this")->capture_default_str();
     cmd->add_option("--csv", a.csv, "Also write sampler,spp,variance,mse,seconds rows to this CSV file");
     cmd->add_option("--variance-images", a.images,
@@ -134,6 +136,10 @@ int run_convergence_command(const ConvergenceArgs& a) {
     if (!a.scene.empty() && !a.pattern.empty())
         throw InvalidArgument("--pattern " + a.pattern + ": give either SCENE or --pattern, not both");
     const bool use_scene = !a.scene.empty();
+    if (!use_scene)
+        for (const CLI::Option* o : a.scene_only)
+            if (o->count() > 0)
+                throw InvalidArgument(o->get_name() + ": needs a SCENE (a pattern has no integrator or reference render)");
     const PatternKind pattern_kind = parse_pattern_kind(a.pattern.empty() ? default_pattern : a.pattern);
     if (a.width < 1 || a.width > 8192) throw InvalidArgument("--width " + std::to_string(a.width) + ": must be in 1..8192");
     if (a.height < 1 || a.height > 8192) throw InvalidArgument("--height " + std::to_string(a.height) + ": must be in 1..8192");

@@ -137,6 +137,8 @@ TEST(CliConvergence, BadArgumentsExitTwo) {
     expect_usage_error("convergence --width 0", "--width 0");
     expect_usage_error("convergence builtin --integrator whitted" + small, "whitted");
     expect_usage_error("convergence --fit-min-spp 0" + small, "--fit-min-spp");
+    expect_usage_error("convergence --pattern edge --integrator path" + small, "--integrator");  // unused = error
+    expect_usage_error("convergence --reference-spp 64" + small, "--reference-spp");
     expect_usage_error("convergence --bogus" + small, "--bogus");
     const CliResult missing = run_cli("convergence /nonexistent/scene.obj" + small);
     EXPECT_EQ(missing.status, 1) << missing.err;
