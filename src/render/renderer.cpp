@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -54,18 +55,157 @@ int tile_count(const RenderOptions& o) {
     return tx * ty;
 }
 
+namespace {
+
+/// Running sums of one pixel during adaptive sampling.
+struct PixelSums {
+    double rgb[3] = {0, 0, 0}, lum = 0, lum_sq = 0;
+    int n = 0;          ///< samples taken
+    int target = 0;     ///< samples to have after this pass
+    bool active = true;
+    double sample_variance() const {
+        if (n < 2) return 0.0;
+        const double mean = lum / n;
+        return std::max(0.0, (lum_sq - n * mean * mean) / (n - 1));
+    }
+};
+
+/// Adaptive sampling in passes. Pass 0 gives every pixel the first batch; after each pass, a
+/// pixel stops when sqrt(v / n) <= target_error, v the largest sample variance in its 3x3
+/// neighbourhood (its own included), else it doubles its count (up to max_spp) in the next pass.
+/// Taking the neighbourhood's variance is what keeps a pixel whose first few samples happen to
+/// agree (a binary ao or visibility integrand: with 4 samples and p = 0.8, 41% of the time)
+/// from stopping on a variance of 0 while its neighbours are clearly noisy. Decisions depend
+/// only on the sums after each pass, and the sums only on (seed, pixel, sample index), so the
+/// result is the same at any thread count.
+Film render_adaptive(const RenderScene& scene, const ThinLensCamera& camera, const Integrator& integrator,
+                     const RenderOptions& options, RenderStats* stats, const RenderControl& control) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::unique_ptr<Sampler> prototype = make_sampler(options.sampler, options.max_spp, options.seed, options.rng);
+    const int max_spp = prototype->samples_per_pixel();
+    const int first_batch = std::min(max_spp, std::max(2, effective_spp(options.sampler, options.spp)));
+    const int w = options.width, h = options.height;
+    const std::size_t pixels = std::size_t(w) * std::size_t(h);
+    std::vector<PixelSums> sums(pixels);
+    for (PixelSums& s : sums) s.target = first_batch;
+    const int ts = options.tile_size;
+    const int tiles_x = (w + ts - 1) / ts;
+    const int tiles = tile_count(options);
+    std::atomic<bool> cancelled{false};
+    std::atomic<int> first_pass_tiles{0};
+    tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
+    const bool thin_lens = camera.params().aperture > 0.0f;
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+
+    for (int pass = 0;; ++pass) {
+        // 1. Take each active pixel from n to its target, tiles in parallel.
+        const auto render_tile = [&](int tile) {
+            if (cancelled.load(std::memory_order_relaxed)) return;
+            const std::unique_ptr<Sampler> sampler = prototype->clone();
+            std::uint64_t& rays = ray_counts.local();
+            const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
+            const int x1 = std::min(x0 + ts, w), y1 = std::min(y0 + ts, h);
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x) {
+                    if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+                        cancelled = true;
+                        return;
+                    }
+                    PixelSums& s = sums[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+                    if (!s.active) continue;
+                    for (int i = s.n; i < s.target; ++i) {
+                        sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
+                        const Vec2f film_sample = sampler->next_2d();
+                        Vec2f lens_sample;
+                        if (thin_lens) lens_sample = sampler->next_2d();
+                        else sampler->skip_2d();
+                        const Ray ray = camera.generate_ray(float(x) + film_sample.x, float(y) + film_sample.y, lens_sample);
+                        Vec3 value = integrator.li(ray, *sampler, rays);
+                        if (!is_finite(value)) value = {};
+                        s.rgb[0] += value.x;
+                        s.rgb[1] += value.y;
+                        s.rgb[2] += value.z;
+                        const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
+                        s.lum += lum;
+                        s.lum_sq += lum * lum;
+                    }
+                    s.n = s.target;
+                }
+            if (pass == 0) {
+                first_pass_tiles.fetch_add(1, std::memory_order_relaxed);
+                if (control.tiles_done) control.tiles_done->fetch_add(1, std::memory_order_relaxed);
+            }
+        };
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1),
+                              [&](const tbb::blocked_range<int>& r) {
+                                  for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+                              },
+                              tbb::simple_partitioner());
+        });
+        if (cancelled.load()) break;
+
+        // 2. Decide, from the sums only: stop, or double.
+        std::vector<double> variance(pixels);
+        for (std::size_t p = 0; p < pixels; ++p) variance[p] = sums[p].sample_variance();
+        bool any = false;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                PixelSums& s = sums[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+                if (!s.active) continue;
+                double v = 0.0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int nx = x + dx, ny = y + dy;
+                        if (nx >= 0 && ny >= 0 && nx < w && ny < h)
+                            v = std::max(v, variance[std::size_t(ny) * std::size_t(w) + std::size_t(nx)]);
+                    }
+                if (s.n >= max_spp || std::sqrt(v / s.n) <= options.target_error) {
+                    s.active = false;
+                } else {
+                    s.target = std::min(2 * s.n, max_spp);
+                    any = true;
+                }
+            }
+        if (!any) break;
+    }
+
+    // 3. The film: means, the variance of each mean, the counts.
+    Film film(w, h, options.variance);
+    film.spp_map.assign(pixels, 0.0f);
+    double total = 0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const PixelSums& s = sums[p];
+        if (s.n == 0) continue;  // cancelled before this pixel
+        for (int c = 0; c < 3; ++c) film.rgb[3 * p + std::size_t(c)] = float(s.rgb[c] / s.n);
+        if (!film.variance.empty()) film.variance[p] = float(s.sample_variance() / s.n);
+        film.spp_map[p] = float(s.n);
+        film.done[p] = 1;
+        total += s.n;
+    }
+    if (stats) {
+        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stats->rays = 0;
+        for (std::uint64_t c : ray_counts) stats->rays += c;
+        stats->tiles_done = first_pass_tiles.load();
+        stats->tiles_total = tiles;
+        stats->complete = !cancelled.load();
+        stats->spp = max_spp;
+        stats->mean_spp = total / double(pixels);
+    }
+    return film;
+}
+
+}  // namespace
+
 Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integrator& integrator,
             const RenderOptions& options, RenderStats* stats, const RenderControl& control) {
     options.validate();
+    if (options.target_error > 0.0) return render_adaptive(scene, camera, integrator, options, stats, control);
     const auto start = std::chrono::steady_clock::now();
-    const bool adaptive = options.target_error > 0.0;
-    const std::unique_ptr<Sampler> prototype =
-        make_sampler(options.sampler, adaptive ? options.max_spp : options.spp, options.seed, options.rng);
-    const int spp = prototype->samples_per_pixel();  // adaptive: the most a pixel may take
-    // Adaptive: the first batch, then doubling (powers of two stay powers of two for sobol).
-    const int first_batch = adaptive ? std::min(spp, std::max(2, effective_spp(options.sampler, options.spp))) : spp;
+    const std::unique_ptr<Sampler> prototype = make_sampler(options.sampler, options.spp, options.seed, options.rng);
+    const int spp = prototype->samples_per_pixel();
     Film film(options.width, options.height, options.variance);
-    if (adaptive) film.spp_map.assign(std::size_t(options.width) * std::size_t(options.height), 0.0f);
     const int ts = options.tile_size;
     const int tiles_x = (options.width + ts - 1) / ts;
     const int tiles = tile_count(options);
@@ -74,8 +214,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     tbb::enumerable_thread_specific<std::uint64_t> ray_counts(0);
     const bool thin_lens = camera.params().aperture > 0.0f;  // generate_ray reads the lens sample
     const bool keep_variance = !film.variance.empty() && spp > 1;
-    const bool track_luminance = keep_variance || adaptive;
-    const bool lookahead = !thin_lens && !prototype->in_order() && !adaptive;
+    const bool lookahead = !thin_lens && !prototype->in_order();
     const bool integrator_draws = integrator.draws_samples();
 
     const auto render_tile = [&](int tile) {
@@ -106,8 +245,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                 // Box filter: the pixel value is the plain mean of its samples, summed in
                 // sample order so the result does not depend on scheduling.
                 double sum[3] = {0, 0, 0}, lum_sum = 0, lum_sq = 0;
-                int count = first_batch;  // samples to take before the next convergence check
-                for (int i = 0; i < count; ++i) {
+                for (int i = 0; i < spp; ++i) {
                     Ray ray;
                     if (lookahead) {
                         ray = pending;
@@ -134,27 +272,20 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                     sum[0] += value.x;
                     sum[1] += value.y;
                     sum[2] += value.z;
-                    if (track_luminance) {
+                    if (keep_variance) {
                         const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
                         lum_sum += lum;
                         lum_sq += lum * lum;
                     }
-                    if (adaptive && i + 1 == count && count < spp) {
-                        // Standard error of the mean so far; not there yet: double the count.
-                        const double n = count, mean = lum_sum / n;
-                        const double sample_var = std::max(0.0, (lum_sq - n * mean * mean) / (n - 1));
-                        if (std::sqrt(sample_var / n) > options.target_error) count = std::min(2 * count, spp);
-                    }
                 }
                 const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
                 for (int c = 0; c < 3; ++c)
-                    film.rgb[3 * p + std::size_t(c)] = float(count == 1 ? sum[c] : sum[c] / count);
-                if (keep_variance && count > 1) {
-                    const double mean = lum_sum / count;
-                    const double sample_var = std::max(0.0, (lum_sq - count * mean * mean) / (count - 1));
-                    film.variance[p] = float(sample_var / count);
+                    film.rgb[3 * p + std::size_t(c)] = float(spp == 1 ? sum[c] : sum[c] / spp);
+                if (keep_variance) {
+                    const double mean = lum_sum / spp;
+                    const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
+                    film.variance[p] = float(sample_var / spp);
                 }
-                if (adaptive) film.spp_map[p] = float(count);
                 film.done[p] = 1;
             }
         tiles_done.fetch_add(1, std::memory_order_relaxed);
@@ -179,11 +310,6 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
         stats->complete = !cancelled.load() && tiles_done.load() == tiles;
         stats->spp = spp;
         stats->mean_spp = spp;
-        if (adaptive) {
-            double total = 0;
-            for (float c : film.spp_map) total += c;
-            stats->mean_spp = total / double(film.spp_map.size());
-        }
     }
     return film;
 }
