@@ -73,6 +73,23 @@ TEST(RenderAdaptive, PixelsThatStopEarlyMeetTheTarget) {
     }
 }
 
+TEST(RenderAdaptive, PixelsThatStopAtTheFirstBatchAreRight) {
+    // ao is binary per sample: a pixel whose first 4 samples agree by chance must not stop on
+    // its own zero variance (the neighbourhood rule). Compare with a 1024-spp render.
+    RenderOptions o = adaptive_options(SamplerKind::sobol, 0.05);
+    const Film f = run(o);
+    o.target_error = 0;
+    o.spp = 1024;
+    const Film reference = run(o);
+    int first_batch = 0;
+    for (std::size_t p = 0; p < f.spp_map.size(); ++p) {
+        if (f.spp_map[p] != 4.0f) continue;
+        ++first_batch;
+        EXPECT_NEAR(f.rgb[3 * p], reference.rgb[3 * p], 0.2) << "pixel " << p;
+    }
+    EXPECT_GT(first_batch, 10);
+}
+
 TEST(RenderAdaptive, SameImageAtAnyThreadCount) {
     RenderOptions o = adaptive_options(SamplerKind::sobol, 0.03);
     o.threads = 1;
