@@ -20,12 +20,14 @@
 #include "boxwood/core/error.h"
 #include "boxwood/geometry/default_scene.h"
 #include "boxwood/io/camera_list.h"
+#include "boxwood/io/image.h"
 #include "boxwood/io/import.h"
 #include "boxwood/render/camera/camera.h"
 #include "boxwood/render/film/film.h"
 #include "boxwood/render/integrator/integrator.h"
 #include "boxwood/render/renderer.h"
 #include "commands.h"
+#include "render_setup.h"
 
 namespace boxwood::cli {
 
@@ -46,6 +48,9 @@ struct RenderArgs {
     std::string focus_surface = "plane", tone_map = "aces";
     float exposure = 0.0f;
     bool variance = false, quiet = false;
+    double target_error = 0.0;
+    int max_spp = 1024;
+    std::string spp_map;
     AccelArgs accel;
     ImportLimits limits;
 };
@@ -128,6 +133,47 @@ void check_output(const std::string& out) {
         throw IoError(out + ": cannot write image: folder " + folder.string() + " does not exist");
 }
 
+}  // namespace
+
+Camera choose_camera(const Scene& scene, const std::string& scene_path, const std::string& camera_file, float fov_deg,
+                     float aspect, std::string* source) {
+    const bool builtin = scene_path.empty();
+    std::string camera_source;
+    std::optional<ListedCamera> from_json;
+    if (!camera_file.empty()) {
+        from_json = find_listed_camera(scene_path, camera_file);
+        if (!from_json) throw IoError(camera_file + ": no camera for " + scene_path);
+    } else if (!builtin && !scene.camera) {
+        from_json = find_listed_camera(scene_path);
+    }
+    Camera camera;
+    if (from_json) {
+        camera = from_json->camera;
+        camera_source = from_json->list;
+    } else if (scene.camera) {
+        camera = *scene.camera;
+        camera_source = builtin ? "built-in scene" : "the scene file";
+    } else {
+        camera = frame_bounds(scene.bounds(), fov_deg, aspect);
+        camera_source = "framing of the scene bounds";
+    }
+    if (source) *source = camera_source;
+    return camera;
+}
+
+MaterialMapping material_mapping_for(const std::string& scene_path) {
+    const std::string ext = std::filesystem::path(scene_path).extension().string();
+    return ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB" ? MaterialMapping::gltf : MaterialMapping::mtl;
+}
+
+Vec3 default_environment(const Scene& scene) {
+    bool has_emitters = false;
+    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
+    return has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1};
+}
+
+namespace {
+
 std::string format_seconds(double s) {
     char buf[32];
     if (s < 60) std::snprintf(buf, sizeof buf, "%.1f s", s);
@@ -163,6 +209,16 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
         ->capture_default_str()->group(image);
     cmd->add_option("--tonemap", a.tone_map, "PNG tone map for path: clamp, reinhard, aces")->capture_default_str()->group(image);
     cmd->add_option("--exposure", a.exposure, "PNG exposure in stops for path")->capture_default_str()->group(image);
+    cmd->add_option("--target-error", a.target_error,
+                    "Adaptive sampling: each pixel takes --spp samples (at least 2), then doubles its count until the "
+                    "standard error of its mean luminance (sqrt(sample variance / n)) is <= E or it reaches --max-spp. "
+                    "Needs a progressive sampler: random, halton, sobol or r2 (0 = off)")
+        ->capture_default_str()->group(image);
+    cmd->add_option("--max-spp", a.max_spp, "Adaptive sampling: the most samples a pixel takes (sobol: next power of two)")
+        ->capture_default_str()->group(image);
+    cmd->add_option("--spp-map", a.spp_map,
+                    "Adaptive sampling: write the samples taken per pixel to OUT.exr or OUT.pfm (counts) or OUT.png "
+                    "(grey, count / max-spp)")->group(image);
     cmd->add_flag("--variance", a.variance, "EXR: add a 'variance' channel (variance of each pixel's mean luminance)")->group(image);
 
     const std::string integ = "Integrator";
@@ -207,7 +263,15 @@ int run_render(const RenderArgs& a) {
     ro.seed = a.seed;
     ro.threads = a.accel.threads;
     ro.variance = a.variance;
+    ro.target_error = a.target_error;
+    ro.max_spp = a.max_spp;
     ro.validate();
+    if (!a.spp_map.empty()) {
+        if (ro.target_error <= 0.0) throw InvalidArgument("--spp-map " + a.spp_map + ": needs --target-error");
+        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        if (ext != ".exr" && ext != ".png" && ext != ".pfm")
+            throw InvalidArgument("--spp-map " + a.spp_map + ": unknown image format (expected .exr, .pfm or .png)");
+    }
     IntegratorParams ip;
     ip.kind = with_option("--integrator", a.integrator, [&] { return parse_integrator_kind(a.integrator); });
     if (a.max_depth < 1) throw InvalidArgument("--max-depth " + std::to_string(a.max_depth) + ": must be >= 1");
@@ -258,26 +322,9 @@ int run_render(const RenderArgs& a) {
     const bool builtin = a.scene.empty();
     const Scene scene = builtin ? make_default_render_scene() : load_scene(a.scene, a.limits);
     const std::string scene_name = builtin ? "built-in" : a.scene;
-    Camera camera;
     std::string camera_source;
     const float aspect = float(a.width) / float(a.height);
-    std::optional<ListedCamera> from_json;
-    if (!a.camera_file.empty()) {
-        from_json = find_listed_camera(a.scene, a.camera_file);
-        if (!from_json) throw IoError(a.camera_file + ": no camera for " + a.scene);
-    } else if (!builtin && !scene.camera) {
-        from_json = find_listed_camera(a.scene);
-    }
-    if (from_json) {
-        camera = from_json->camera;
-        camera_source = from_json->list;
-    } else if (scene.camera) {
-        camera = *scene.camera;
-        camera_source = builtin ? "built-in scene" : "the scene file";
-    } else {
-        camera = frame_bounds(scene.bounds(), a.fov.value_or(40.0f), aspect);
-        camera_source = "framing of the scene bounds";
-    }
+    Camera camera = choose_camera(scene, a.scene, a.camera_file, a.fov.value_or(40.0f), aspect, &camera_source);
     const bool moved = eye || target;
     if (eye) camera.eye = *eye;
     if (target) camera.target = *target;
@@ -302,12 +349,8 @@ int run_render(const RenderArgs& a) {
     // 3. Build.
     log_line(a.quiet, "loaded " + scene_name + ": " + std::to_string(scene.triangle_count()) + " triangles (" +
                           format_seconds(ms_since(start) / 1e3) + ")");
-    bool has_emitters = false;
-    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-    const Vec3 environment = env ? *env : (has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1});
-    const std::string ext = std::filesystem::path(a.scene).extension().string();
-    const MaterialMapping mapping = (ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB")
-                                        ? MaterialMapping::gltf : MaterialMapping::mtl;
+    const Vec3 environment = env ? *env : default_environment(scene);
+    const MaterialMapping mapping = material_mapping_for(a.scene);
     start = std::chrono::steady_clock::now();
     const RenderScene rs = RenderScene::build(scene, build, mapping, environment);
     log_line(a.quiet, "built " + build.accel + (build.accel == "bvh" ? " (" + build.builder + ")" : "") + " in " +
@@ -376,10 +419,15 @@ int run_render(const RenderArgs& a) {
     std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
 
     char buf[256];
-    std::snprintf(buf, sizeof buf, "rendered %dx%d, %d spp (%s), %s: %s, %.1f M rays, %.2f Mrays/s", a.width, a.height,
-                  stats.spp, a.sampler.c_str(), a.integrator.c_str(), format_seconds(stats.seconds).c_str(),
+    std::snprintf(buf, sizeof buf, "rendered %dx%d, %s%d spp (%s), %s: %s, %.1f M rays, %.2f Mrays/s", a.width, a.height,
+                  ro.target_error > 0.0 ? "up to " : "", stats.spp, a.sampler.c_str(), a.integrator.c_str(), format_seconds(stats.seconds).c_str(),
                   double(stats.rays) / 1e6, stats.seconds > 0 ? double(stats.rays) / stats.seconds / 1e6 : 0.0);
     log_line(a.quiet, buf);
+    if (ro.target_error > 0.0) {
+        std::snprintf(buf, sizeof buf, "adaptive: target error %g, mean %.1f spp per pixel (max %d)", ro.target_error,
+                      stats.mean_spp, stats.spp);
+        log_line(a.quiet, buf);
+    }
 
     // 5. Write.
     switch (ip.kind) {
@@ -398,6 +446,21 @@ int run_render(const RenderArgs& a) {
         log_line(a.quiet, buf);
     }
     write_film(film, a.output, display);
+    if (!a.spp_map.empty()) {
+        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        if (ext == ".exr") {
+            write_exr(a.spp_map, a.width, a.height, {ImageChannel{"spp", film.spp_map}});
+        } else if (ext == ".pfm") {
+            write_pfm(a.spp_map, a.width, a.height, film.spp_map);
+        } else {
+            std::vector<std::uint8_t> grey(film.spp_map.size() * 3);
+            for (std::size_t i = 0; i < film.spp_map.size(); ++i)
+                grey[3 * i] = grey[3 * i + 1] = grey[3 * i + 2] =
+                    std::uint8_t(std::lround(255.0 * std::min(1.0, double(film.spp_map[i]) / stats.spp)));
+            write_png(a.spp_map, a.width, a.height, grey);
+        }
+        log_line(a.quiet, "wrote spp map " + a.spp_map);
+    }
     if (!stats.complete) {
         std::fprintf(stderr, "boxwood render: interrupted: wrote a PARTIAL image (%d of %d tiles) to %s\n",
                      stats.tiles_done, stats.tiles_total, a.output.c_str());

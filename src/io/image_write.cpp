@@ -1,5 +1,6 @@
 // PNG through stb_image_write (libstb-dev), EXR through OpenEXR (libopenexr-dev). Both write a
 // temporary file next to the destination and rename it into place (atomic_file.h).
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -64,6 +65,18 @@ void write_exr(const std::string& path, int width, int height, const std::vector
         throw IoError(path + ": cannot write image: " + e.what());
     }
     io_detail::commit_temp_file(temp, path);
+}
+
+void write_pfm(const std::string& path, int width, int height, std::span<const float> values) {
+    if (width <= 0 || height <= 0 || values.size() != std::size_t(width) * std::size_t(height))
+        throw IoError(path + ": bad image size for PFM");
+    // Greyscale PFM: "Pf", the size, -1 (little-endian), then rows from the bottom up.
+    std::string bytes = "Pf\n" + std::to_string(width) + " " + std::to_string(height) + "\n-1\n";
+    const std::size_t header = bytes.size(), row = std::size_t(width) * sizeof(float);
+    bytes.resize(header + row * std::size_t(height));
+    for (int y = 0; y < height; ++y)
+        std::memcpy(&bytes[header + row * std::size_t(height - 1 - y)], values.data() + std::size_t(y) * std::size_t(width), row);
+    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace boxwood
