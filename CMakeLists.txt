@@ -14,6 +14,7 @@ option(BOXWOOD_NATIVE "Compile for the building machine's own ISA (-march=native
 option(BOXWOOD_BUILD_TESTS "Build the test suites" ${PROJECT_IS_TOP_LEVEL})
 option(BOXWOOD_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BOXWOOD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(BOXWOOD_PYTHON "Build the Python module boxwood._boxwood (nanobind) into build/python" OFF)
 
 include(cmake/warnings.cmake)
 
@@ -40,4 +41,7 @@ endif()
 if(BOXWOOD_BUILD_BENCH)
   find_package(benchmark QUIET)
   add_subdirectory(bench)
+endif()
+if(BOXWOOD_PYTHON)
+  add_subdirectory(python)  # after the tests, so its pytest suite can register with ctest
 endif()

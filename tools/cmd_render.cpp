@@ -140,24 +140,6 @@ std::optional<Camera> camera_from_json(const std::string& json_path, const std::
     return std::nullopt;
 }
 
-/// A camera framing the whole bounding box, looking slightly down the -z axis.
-Camera frame_bounds(const BBox& b, float fov_deg, float aspect) {
-    Camera c;
-    c.fov_deg = fov_deg;
-    if (b.is_empty()) {
-        c.eye = {0, 0, 1};
-        c.target = {0, 0, 0};
-        return c;
-    }
-    const Vec3 center = b.center();
-    const float radius = std::max(0.5f * length(b.extent()), 1e-6f);
-    const float half = float(std::min(fov_deg, fov_deg * aspect)) * 3.14159265f / 360.0f;
-    const float distance = radius / std::sin(half) * 1.05f;
-    c.target = center;
-    c.eye = center + normalize(Vec3{0.0f, 0.35f, 1.0f}) * distance;
-    return c;
-}
-
 void check_output(const std::string& out) {
     if (!is_supported_image_path(out))
         throw InvalidArgument("-o " + out + ": unknown image format (expected .png or .exr)");
@@ -348,12 +330,8 @@ int run_render(const RenderArgs& a) {
     // 3. Build.
     log_line(a.quiet, "loaded " + scene_name + ": " + std::to_string(scene.triangle_count()) + " triangles (" +
                           format_seconds(ms_since(start) / 1e3) + ")");
-    bool has_emitters = false;
-    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-    const Vec3 environment = env ? *env : (has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1});
-    const std::string ext = std::filesystem::path(a.scene).extension().string();
-    const MaterialMapping mapping = (ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB")
-                                        ? MaterialMapping::gltf : MaterialMapping::mtl;
+    const Vec3 environment = env ? *env : default_environment(scene);
+    const MaterialMapping mapping = material_mapping_for(a.scene);
     start = std::chrono::steady_clock::now();
     const RenderScene rs = RenderScene::build(scene, build, mapping, environment);
     log_line(a.quiet, "built " + build.accel + (build.accel == "bvh" ? " (" + build.builder + ")" : "") + " in " +

@@ -1,9 +1,23 @@
 #include "boxwood/render/render_scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 
 namespace boxwood::render {
+
+MaterialMapping material_mapping_for(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return (ext == ".gltf" || ext == ".glb") ? MaterialMapping::gltf : MaterialMapping::mtl;
+}
+
+Vec3 default_environment(const Scene& scene) {
+    for (const Material& m : scene.materials)
+        if (m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0) return {0, 0, 0};
+    return {1, 1, 1};
+}
 
 RenderScene RenderScene::build(const Scene& scene, const BuildOptions& options, MaterialMapping mapping,
                                Vec3 environment) {

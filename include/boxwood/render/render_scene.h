@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "boxwood/accel/accel.h"
@@ -15,6 +16,12 @@ namespace boxwood::render {
 
 /// Which material mapping to use for a Scene.
 enum class MaterialMapping : std::uint8_t { mtl, gltf };
+
+/// The mapping for a scene file: gltf for .gltf/.glb (case-insensitive), else mtl.
+MaterialMapping material_mapping_for(const std::string& path);
+
+/// The default constant environment: black when any material emits, else white (1,1,1).
+Vec3 default_environment(const Scene& scene);
 
 /// A scene prepared for rendering. Geometry is reached only through `accel`.
 struct RenderScene {

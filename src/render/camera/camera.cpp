@@ -1,5 +1,6 @@
 #include "boxwood/render/camera/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -82,6 +83,23 @@ Ray ThinLensCamera::thin_lens_ray(float px, float py, Vec2f lens) const {
     ray.org = params_.eye + (right_ * disk.x + up_ * disk.y) * params_.aperture;
     ray.dir = normalize(focus - ray.org);
     return ray;
+}
+
+Camera frame_bounds(const BBox& b, float fov_deg, float aspect) {
+    Camera c;
+    c.fov_deg = fov_deg;
+    if (b.is_empty()) {
+        c.eye = {0, 0, 1};
+        c.target = {0, 0, 0};
+        return c;
+    }
+    const Vec3 center = b.center();
+    const float radius = std::max(0.5f * length(b.extent()), 1e-6f);
+    const float half = float(std::min(fov_deg, fov_deg * aspect)) * 3.14159265f / 360.0f;
+    const float distance = radius / std::sin(half) * 1.05f;
+    c.target = center;
+    c.eye = center + normalize(Vec3{0.0f, 0.35f, 1.0f}) * distance;
+    return c;
 }
 
 }  // namespace boxwood::render

@@ -5,7 +5,9 @@
 #include <string>
 
 #include "boxwood/core/ray.h"
+#include "boxwood/core/bbox.h"
 #include "boxwood/core/vec3.h"
+#include "boxwood/geometry/scene.h"
 #include "boxwood/render/sampler/sampler.h"
 
 namespace boxwood::render {
@@ -33,6 +35,11 @@ struct CameraParams {
     /// focus distance, eye == target, up parallel to the view direction.
     void validate() const;
 };
+
+/// The default camera for a scene without one: frames the whole bounding box `bounds` from
+/// slightly above, looking down the -z axis, for a vertical field of view `fov_deg` and an
+/// image aspect (width / height). An empty box gives eye (0,0,1) looking at the origin.
+Camera frame_bounds(const BBox& bounds, float fov_deg, float aspect);
 
 /// Maps [0,1)^2 onto the unit disk with Shirley and Chiu's concentric (low-distortion) mapping.
 Vec2f concentric_disk(Vec2f u);
