@@ -7,8 +7,9 @@ W x H image of a scene, 1000 x 1000 = 1M by default), at 1 and 2 threads.
     PYTHONPATH=build/python .venv/bin/python bench/python_bench.py [SCENE] [--repeat 7]
 
 The camera comes from the scenes folder's cameras.json when it names the scene, else a framing
-of its bounds. Every figure is the median over --repeat runs of the query alone (no build, no
-ray generation), in Mrays/s; the CLI's figure is the trace time it logs. The systems' hits are
+of its bounds. Every figure is the median over --repeat rounds of the query alone (no build, no
+ray generation), in Mrays/s; the CLI's figure is the trace time it logs. The rounds run every
+system once in turn, so a shared machine's load falls on all of them alike. The systems' hits are
 compared (the share of rays with the same primitive id) as a sanity check. Prints a table and,
 with --json, one JSON object. A system that is not installed is reported as missing.
 """
@@ -61,16 +62,6 @@ def primary_rays(eye, target, up, fov, width, height):
     return o, d
 
 
-def median_rate(fn, n, repeat):
-    fn()  # warm-up (first-touch, thread pools)
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return n / statistics.median(times) / 1e6
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scene", nargs="?", default=str(DEFAULT_SCENE))
@@ -98,25 +89,34 @@ def main():
 
     ref = scene.intersect(o, d)
     prims["boxwood"] = ref.prim
-    for t in threads:
-        add("boxwood (python)", t, median_rate(lambda: scene.intersect(o, d, threads=t), n, args.repeat))
+    cases = []  # (system, threads, run() -> Mrays/s, note)
 
-    # The CLI on the same rays, from a file.
+    def timed(fn):
+        def run():
+            start = time.perf_counter()
+            fn()
+            return n / (time.perf_counter() - start) / 1e6
+        return run
+
+    for t in threads:
+        cases.append(("boxwood (python)", t, timed(lambda t=t: scene.intersect(o, d, threads=t)), ""))
+
+    tmp = tempfile.TemporaryDirectory()
     if os.path.isfile(args.cli):
-        with tempfile.TemporaryDirectory() as tmp:
-            rays = np.empty((n, 8), dtype="<f4")
-            rays[:, 0:3], rays[:, 3], rays[:, 4:7], rays[:, 7] = o, 0.0, d, np.inf
-            rays.tofile(os.path.join(tmp, "p.rays"))
-            for t in threads:
-                rates = []
-                for _ in range(args.repeat):
-                    log = subprocess.run([args.cli, "raycast", args.scene, "--rays", os.path.join(tmp, "p.rays"),
-                                          "--out", os.path.join(tmp, "p.hits"), "--threads", str(t)],
-                                         check=True, capture_output=True, text=True).stderr
-                    rates.append(float(re.search(r"traced \d+ rays in [\d.]+ ms \(([\d.]+) Mrays/s\)", log).group(1)))
-                add("boxwood raycast (CLI)", t, statistics.median(rates))
-            hits = np.fromfile(os.path.join(tmp, "p.hits"), dtype=np.dtype([("t", "<f4"), ("prim", "<u4"), ("u", "<f4"), ("v", "<f4")]))
-            prims["cli"] = np.where(hits["prim"] == 0xFFFFFFFF, -1, hits["prim"].astype(np.int64))
+        rays_path, hits_path = os.path.join(tmp.name, "p.rays"), os.path.join(tmp.name, "p.hits")
+        rays = np.empty((n, 8), dtype="<f4")
+        rays[:, 0:3], rays[:, 3], rays[:, 4:7], rays[:, 7] = o, 0.0, d, np.inf
+        rays.tofile(rays_path)
+
+        def cli_run(t):
+            log = subprocess.run([args.cli, "raycast", args.scene, "--rays", rays_path, "--out", hits_path,
+                                  "--threads", str(t)], check=True, capture_output=True, text=True).stderr
+            return float(re.search(r"traced \d+ rays in [\d.]+ ms \(([\d.]+) Mrays/s\)", log).group(1))
+        for t in threads:
+            cases.append(("boxwood raycast (CLI)", t, lambda t=t: cli_run(t), "trace time it logs"))
+        cli_run(threads[0])
+        hits = np.fromfile(hits_path, dtype=np.dtype([("t", "<f4"), ("prim", "<u4"), ("u", "<f4"), ("v", "<f4")]))
+        prims["cli"] = np.where(hits["prim"] == 0xFFFFFFFF, -1, hits["prim"].astype(np.int64))
     else:
         add("boxwood raycast (CLI)", 0, None, f"missing: {args.cli}")
 
@@ -126,9 +126,8 @@ def main():
         es = rtcore_scene.EmbreeScene()
         TriangleMesh(es, vertices.astype(np.float32), faces)
         prims["embreex"] = np.asarray(es.run(o, d, output=1)["primID"]).astype(np.int64)
-        rate = median_rate(lambda: es.run(o, d, output=1), n, args.repeat)
-        for t in threads:  # embreex offers no thread setting: its run() is one loop over rays
-            add("embreex", t, rate, "no thread control: same run")
+        # embreex has no thread setting: its run() is one loop over the rays on the calling thread.
+        cases.append(("embreex", 1, timed(lambda: es.run(o, d, output=1)), "no thread setting (one loop)"))
     except ImportError as e:
         add("embreex", 0, None, f"missing: {e}")
 
@@ -137,13 +136,25 @@ def main():
         rs = o3d.t.geometry.RaycastingScene()
         rs.add_triangles(o3d.core.Tensor(vertices.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32)))
         rays6 = o3d.core.Tensor(np.hstack([o, d]))
-        res = rs.cast_rays(rays6)
-        prim = res["primitive_ids"].numpy().astype(np.int64)
+        prim = rs.cast_rays(rays6)["primitive_ids"].numpy().astype(np.int64)
         prims["open3d"] = np.where(prim == 0xFFFFFFFF, -1, prim)
         for t in threads:
-            add("open3d RaycastingScene", t, median_rate(lambda: rs.cast_rays(rays6, nthreads=t), n, args.repeat))
-    except ImportError as e:
-        add("open3d RaycastingScene", 0, None, f"missing: {e}")
+            cases.append(("open3d RaycastingScene", t, timed(lambda t=t: rs.cast_rays(rays6, nthreads=t)), ""))
+    except (ImportError, OSError) as e:
+        add("open3d RaycastingScene", 0, None, f"missing: {e} (Open3D needs Debian's libusb-1.0-0)")
+
+    # Round robin: every repeat runs each case once, so the machine's load affects all alike.
+    for _, _, run, _ in cases:
+        run()  # warm-up (first touch, thread pools)
+    rates = [[] for _ in cases]
+    for _ in range(args.repeat):
+        for i, (_, _, run, _) in enumerate(cases):
+            rates[i].append(run())
+    for (system, t, _, note), r in zip(cases, rates):
+        add(system, t, statistics.median(r), note)
+    tmp.cleanup()
+    order = {"boxwood (python)": 0, "boxwood raycast (CLI)": 1, "embreex": 2, "open3d RaycastingScene": 3}
+    rows.sort(key=lambda r: (r["threads"], order.get(r["system"], 9)))
 
     agree = {k: float(np.mean(v == prims["boxwood"])) for k, v in prims.items() if k != "boxwood"}
     result = {"scene": args.scene, "rays": n, "hit": int((ref.prim >= 0).sum()), "repeat": args.repeat,

@@ -14,7 +14,7 @@ endif()
 find_package(nanobind CONFIG REQUIRED)
 
 set(BOXWOOD_PY_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/boxwood)
-nanobind_add_module(_boxwood NB_STATIC src/module.cpp)
+nanobind_add_module(_boxwood NB_STATIC NOMINSIZE src/module.cpp)  # NOMINSIZE: -O3 like the libraries, not -Os
 target_link_libraries(_boxwood PRIVATE boxwood_accel boxwood_io boxwood_render TBB::tbb)
 set_target_properties(_boxwood PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${BOXWOOD_PY_PACKAGE_DIR})
 install(TARGETS _boxwood LIBRARY DESTINATION boxwood COMPONENT python)
@@ -37,6 +37,6 @@ if(NOT SKBUILD)
     add_test(NAME python.pytest
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
     set_tests_properties(python.pytest PROPERTIES LABELS python
-      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOXWOOD_CLI=$<TARGET_FILE:boxwood>;BOXWOOD_SCENES_DIR=${BOXWOOD_SCENES_DIR};BOXWOOD_SOURCE_DIR=${PROJECT_SOURCE_DIR};BOXWOOD_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp/python")
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BOXWOOD_CLI=$<TARGET_FILE:boxwood>;BOXWOOD_SCENES_DIR=${BOXWOOD_SCENES_DIR};BOXWOOD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
 endif()

@@ -13,11 +13,6 @@ SCENES = pathlib.Path(os.environ.get("BOXWOOD_SCENES_DIR", ROOT.parent / "shared
 CLI = pathlib.Path(os.environ.get("BOXWOOD_CLI", ROOT / "build" / "bin" / "boxwood"))
 
 
-@pytest.fixture
-def tmp_out(tmp_path):
-    return tmp_path
-
-
 @pytest.fixture(scope="session")
 def bunny_path():
     path = SCENES / "stanford_bunny.obj"
