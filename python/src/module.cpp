@@ -15,6 +15,10 @@
 #include <tbb/task_arena.h>
 
 #include <array>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <thread>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -389,16 +393,42 @@ nb::dict render(PyScene& self, ImageOut out, int width, int height, int spp, con
     if (focus_distance) cp.focus_distance = *focus_distance;
     cp.validate();
 
+    // The render runs on a worker thread while this one, the Python thread, polls for Ctrl-C
+    // (PyErr_CheckSignals) and cancels the render when it comes: KeyboardInterrupt, not a hang.
     float* pixels = out.data();
     r::RenderStats stats;
+    std::atomic<bool> cancel{false}, done{false};
+    std::exception_ptr error;
+    bool interrupted = false;
     {
         nb::gil_scoped_release release;
-        const std::shared_ptr<const r::RenderScene> rs = self.render_scene(environment);
-        const r::ThinLensCamera lens_camera(cp, width, height);
-        const std::unique_ptr<r::Integrator> integ = r::make_integrator(*rs, ip);
-        const r::Film film = r::render(*rs, lens_camera, *integ, ro, &stats);
-        std::copy(film.rgb.begin(), film.rgb.end(), pixels);
+        std::thread worker([&] {
+            try {
+                const std::shared_ptr<const r::RenderScene> rs = self.render_scene(environment);
+                const r::ThinLensCamera lens_camera(cp, width, height);
+                const std::unique_ptr<r::Integrator> integ = r::make_integrator(*rs, ip);
+                r::RenderControl control;
+                control.cancel = &cancel;
+                const r::Film film = r::render(*rs, lens_camera, *integ, ro, &stats, control);
+                std::copy(film.rgb.begin(), film.rgb.end(), pixels);
+            } catch (...) {
+                error = std::current_exception();
+            }
+            done = true;
+        });
+        while (!done.load()) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            if (interrupted) continue;
+            nb::gil_scoped_acquire acquire;
+            if (PyErr_CheckSignals() != 0) {
+                interrupted = true;
+                cancel = true;
+            }
+        }
+        worker.join();
     }
+    if (interrupted) throw nb::python_error();  // the KeyboardInterrupt PyErr_CheckSignals set
+    if (error) std::rethrow_exception(error);
     nb::dict d;
     d["seconds"] = stats.seconds;
     d["rays"] = stats.rays;

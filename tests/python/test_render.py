@@ -56,3 +56,17 @@ def test_default_scene():
     scene = bw.default_scene()
     assert scene.triangle_count > 100_000
     assert scene.camera is None or isinstance(scene.camera, bw.Camera)
+
+
+def test_ctrl_c_stops_a_render(bunny):
+    """A KeyboardInterrupt (SIGINT) during a long render cancels it instead of waiting."""
+    import _thread
+    import threading
+    import time
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        bw.render(bunny, width=2000, height=2000, spp=64, integrator="path")  # minutes if not stopped
+    timer.cancel()
+    assert time.perf_counter() - start < 30
