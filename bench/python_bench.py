@@ -8,8 +8,9 @@ W x H image of a scene, 1000 x 1000 = 1M by default), at 1 and 2 threads.
 
 The camera comes from the scenes folder's cameras.json when it names the scene, else a framing
 of its bounds. Every figure is the median over --repeat rounds of the query alone (no build, no
-ray generation), in Mrays/s; the CLI's figure is the trace time it logs. The rounds run every
-system once in turn, so a shared machine's load falls on all of them alike. The systems' hits are
+ray generation), in Mrays/s, with the best round beside it (the one least disturbed by other
+load); the CLI's figure is the trace time it logs. The rounds run every system once in turn, so
+a shared machine's load falls on all of them alike. The systems' hits are
 compared (the share of rays with the same primitive id) as a sanity check. Prints a table and,
 with --json, one JSON object. A system that is not installed is reported as missing.
 """
@@ -70,9 +71,13 @@ def main():
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     ap.add_argument("--cli", default=str(ROOT / "build" / "bin" / "boxwood"))
+    ap.add_argument("--cpu", action="store_true",
+                    help="time by process CPU time instead of wall time; only the in-process systems at "
+                         "1 thread (a steadier comparison on a loaded machine)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    threads = [int(t) for t in args.threads.split(",")]
+    threads = [1] if args.cpu else [int(t) for t in args.threads.split(",")]
+    clock = time.process_time if args.cpu else time.perf_counter
 
     import boxwood as bw
     scene = bw.load(args.scene)
@@ -84,8 +89,8 @@ def main():
     n = len(o)
     rows, prims = [], {}
 
-    def add(system, t, rate, note=""):
-        rows.append({"system": system, "threads": t, "mrays_per_s": rate, "note": note})
+    def add(system, t, rate, note="", best=None):
+        rows.append({"system": system, "threads": t, "mrays_per_s": rate, "best_mrays_per_s": best, "note": note})
 
     ref = scene.intersect(o, d)
     prims["boxwood"] = ref.prim
@@ -93,16 +98,18 @@ def main():
 
     def timed(fn):
         def run():
-            start = time.perf_counter()
+            start = clock()
             fn()
-            return n / (time.perf_counter() - start) / 1e6
+            return n / (clock() - start) / 1e6
         return run
 
     for t in threads:
         cases.append(("boxwood (python)", t, timed(lambda t=t: scene.intersect(o, d, threads=t)), ""))
 
     tmp = tempfile.TemporaryDirectory()
-    if os.path.isfile(args.cli):
+    if args.cpu:
+        pass  # the CLI runs in another process: its CPU time is not comparable
+    elif os.path.isfile(args.cli):
         rays_path, hits_path = os.path.join(tmp.name, "p.rays"), os.path.join(tmp.name, "p.hits")
         rays = np.empty((n, 8), dtype="<f4")
         rays[:, 0:3], rays[:, 3], rays[:, 4:7], rays[:, 7] = o, 0.0, d, np.inf
@@ -151,23 +158,24 @@ def main():
         for i, (_, _, run, _) in enumerate(cases):
             rates[i].append(run())
     for (system, t, _, note), r in zip(cases, rates):
-        add(system, t, statistics.median(r), note)
+        add(system, t, statistics.median(r), note, max(r))
     tmp.cleanup()
     order = {"boxwood (python)": 0, "boxwood raycast (CLI)": 1, "embreex": 2, "open3d RaycastingScene": 3}
     rows.sort(key=lambda r: (r["threads"], order.get(r["system"], 9)))
 
     agree = {k: float(np.mean(v == prims["boxwood"])) for k, v in prims.items() if k != "boxwood"}
-    result = {"scene": args.scene, "rays": n, "hit": int((ref.prim >= 0).sum()), "repeat": args.repeat,
+    result = {"scene": args.scene, "rays": n, "clock": "cpu" if args.cpu else "wall", "hit": int((ref.prim >= 0).sum()), "repeat": args.repeat,
               "results": rows, "same_prim_as_boxwood": agree}
     if args.json:
         print(json.dumps(result, indent=1))
         return
     print(f"{args.scene}: {n} primary rays ({args.width}x{args.height}), {result['hit']} hit; "
-          f"median of {args.repeat} runs")
-    print(f"{'system':26s} {'threads':>7s} {'Mrays/s':>9s}")
+          f"{'CPU' if args.cpu else 'wall'} time, {args.repeat} rounds")
+    print(f"{'system':26s} {'threads':>7s} {'median':>9s} {'best':>9s}  (Mrays/s)")
     for r in rows:
         rate = "-" if r["mrays_per_s"] is None else f"{r['mrays_per_s']:9.2f}"
-        print(f"{r['system']:26s} {r['threads']:7d} {rate:>9s}  {r['note']}")
+        best = "-" if r["best_mrays_per_s"] is None else f"{r['best_mrays_per_s']:9.2f}"
+        print(f"{r['system']:26s} {r['threads']:7d} {rate:>9s} {best:>9s}  {r['note']}")
     print("same primitive id as boxwood: " + ", ".join(f"{k} {v:.4%}" for k, v in agree.items()))
 
 
