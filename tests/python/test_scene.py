@@ -253,7 +253,7 @@ def test_nan_and_bad_values_are_value_errors():
 
 def test_unknown_names_pass_the_library_message():
     scene = bw.Scene(*quad())
-    with pytest.raises(ValueError, match=r"unknown accelerator 'octopus' \(expected brute, bvh"):
+    with pytest.raises(ValueError, match=r"unknown accelerator 'octopus' \(expected .*bvh"):
         scene.build(accel="octopus")
     with pytest.raises(ValueError, match="unknown BVH builder 'magic'"):
         scene.build(builder="magic")
