@@ -17,6 +17,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <exception>
 #include <thread>
 #include <cmath>
@@ -81,6 +82,57 @@ void parallel_blocks(std::size_t n, int threads, Body&& body) {
         run();
     }
 }
+
+/// Runs work() without the GIL. Long work (`long_running`) runs on a worker thread while this,
+/// the Python thread, waits and polls for Ctrl-C (PyErr_CheckSignals) every 20 ms; on a signal it
+/// sets `cancel`, which the work polls to stop early, and raises the KeyboardInterrupt once the
+/// work has returned. Short work runs here directly (a thread start would cost more than it).
+template <typename Work>
+void run_interruptible(bool long_running, std::atomic<bool>& cancel, Work&& work) {
+    if (!long_running) {
+        nb::gil_scoped_release release;
+        work();
+        return;
+    }
+    std::exception_ptr error;
+    bool interrupted = false;
+    {
+        nb::gil_scoped_release release;
+        std::mutex m;
+        std::condition_variable cv;
+        bool done = false;
+        std::thread worker([&] {
+            try {
+                work();
+            } catch (...) {
+                error = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lock(m);
+            done = true;
+            cv.notify_one();
+        });
+        std::unique_lock<std::mutex> lock(m);
+        while (!cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
+            if (interrupted) continue;
+            lock.unlock();
+            {
+                nb::gil_scoped_acquire acquire;
+                if (PyErr_CheckSignals() != 0) {
+                    interrupted = true;
+                    cancel = true;
+                }
+            }
+            lock.lock();
+        }
+        lock.unlock();
+        worker.join();
+    }
+    if (interrupted) throw nb::python_error();  // the KeyboardInterrupt PyErr_CheckSignals set
+    if (error) std::rethrow_exception(error);
+}
+
+/// Batches at least this long run on a worker thread so that Ctrl-C can stop them.
+constexpr std::size_t interruptible_rays = 16384;
 
 /// Rays taken in place from the caller's arrays: origins and directions (N,3), tmin and tmax of
 /// length 1 (one value for every ray) or N.
@@ -281,11 +333,12 @@ void intersect(PyScene& self, const Vec3In& origins, const Vec3In& directions, c
     float* v_out = v.data();
     float* n_out = normal ? normal->data() : nullptr;
     float* p_out = point ? point->data() : nullptr;
-    nb::gil_scoped_release release;
-    parallel_blocks(in.n, threads, [&](std::size_t begin, std::size_t end) {
+    std::atomic<bool> cancel{false};
+    const auto trace = [&](std::size_t begin, std::size_t end) {
         Ray rays[chunk];
         Hit hits[chunk];
         for (std::size_t b = begin; b < end; b += chunk) {
+            if (cancel.load(std::memory_order_relaxed)) return;
             const std::size_t m = std::min(chunk, end - b);
             for (std::size_t j = 0; j < m; ++j) rays[j] = in.ray(b + j);
             accel->intersect_batch(std::span<const Ray>(rays, m), std::span<Hit>(hits, m), 0);
@@ -313,7 +366,8 @@ void intersect(PyScene& self, const Vec3In& origins, const Vec3In& directions, c
                 }
             }
         }
-    });
+    };
+    run_interruptible(in.n >= interruptible_rays, cancel, [&] { parallel_blocks(in.n, threads, trace); });
 }
 
 void occluded(PyScene& self, const Vec3In& origins, const Vec3In& directions, const FloatIn& tmin,
@@ -323,14 +377,17 @@ void occluded(PyScene& self, const Vec3In& origins, const Vec3In& directions, co
     check_out(out.shape(0), in.n, "out");
     const std::shared_ptr<const Accel> accel = self.accel();
     std::uint8_t* result = out.data();
-    nb::gil_scoped_release release;
-    parallel_blocks(in.n, threads, [&](std::size_t begin, std::size_t end) {
-        Ray rays[chunk];
-        for (std::size_t b = begin; b < end; b += chunk) {
-            const std::size_t m = std::min(chunk, end - b);
-            for (std::size_t j = 0; j < m; ++j) rays[j] = in.ray(b + j);
-            accel->occluded_batch(std::span<const Ray>(rays, m), std::span<std::uint8_t>(result + b, m), 0);
-        }
+    std::atomic<bool> cancel{false};
+    run_interruptible(in.n >= interruptible_rays, cancel, [&] {
+        parallel_blocks(in.n, threads, [&](std::size_t begin, std::size_t end) {
+            Ray rays[chunk];
+            for (std::size_t b = begin; b < end; b += chunk) {
+                if (cancel.load(std::memory_order_relaxed)) return;
+                const std::size_t m = std::min(chunk, end - b);
+                for (std::size_t j = 0; j < m; ++j) rays[j] = in.ray(b + j);
+                accel->occluded_batch(std::span<const Ray>(rays, m), std::span<std::uint8_t>(result + b, m), 0);
+            }
+        });
     });
 }
 
@@ -393,42 +450,19 @@ nb::dict render(PyScene& self, ImageOut out, int width, int height, int spp, con
     if (focus_distance) cp.focus_distance = *focus_distance;
     cp.validate();
 
-    // The render runs on a worker thread while this one, the Python thread, polls for Ctrl-C
-    // (PyErr_CheckSignals) and cancels the render when it comes: KeyboardInterrupt, not a hang.
+    // On a worker thread, so that Ctrl-C cancels the render (KeyboardInterrupt) instead of waiting.
     float* pixels = out.data();
     r::RenderStats stats;
-    std::atomic<bool> cancel{false}, done{false};
-    std::exception_ptr error;
-    bool interrupted = false;
-    {
-        nb::gil_scoped_release release;
-        std::thread worker([&] {
-            try {
-                const std::shared_ptr<const r::RenderScene> rs = self.render_scene(environment);
-                const r::ThinLensCamera lens_camera(cp, width, height);
-                const std::unique_ptr<r::Integrator> integ = r::make_integrator(*rs, ip);
-                r::RenderControl control;
-                control.cancel = &cancel;
-                const r::Film film = r::render(*rs, lens_camera, *integ, ro, &stats, control);
-                std::copy(film.rgb.begin(), film.rgb.end(), pixels);
-            } catch (...) {
-                error = std::current_exception();
-            }
-            done = true;
-        });
-        while (!done.load()) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(20));
-            if (interrupted) continue;
-            nb::gil_scoped_acquire acquire;
-            if (PyErr_CheckSignals() != 0) {
-                interrupted = true;
-                cancel = true;
-            }
-        }
-        worker.join();
-    }
-    if (interrupted) throw nb::python_error();  // the KeyboardInterrupt PyErr_CheckSignals set
-    if (error) std::rethrow_exception(error);
+    std::atomic<bool> cancel{false};
+    run_interruptible(true, cancel, [&] {
+        const std::shared_ptr<const r::RenderScene> rs = self.render_scene(environment);
+        const r::ThinLensCamera lens_camera(cp, width, height);
+        const std::unique_ptr<r::Integrator> integ = r::make_integrator(*rs, ip);
+        r::RenderControl control;
+        control.cancel = &cancel;
+        const r::Film film = r::render(*rs, lens_camera, *integ, ro, &stats, control);
+        std::copy(film.rgb.begin(), film.rgb.end(), pixels);
+    });
     nb::dict d;
     d["seconds"] = stats.seconds;
     d["rays"] = stats.rays;

@@ -70,3 +70,23 @@ def test_ctrl_c_stops_a_render(bunny):
         bw.render(bunny, width=2000, height=2000, spp=64, integrator="path")  # minutes if not stopped
     timer.cancel()
     assert time.perf_counter() - start < 30
+
+
+def test_ctrl_c_stops_a_long_query(bunny):
+    """The same for a batch of rays that would take minutes (brute force on the bunny)."""
+    import _thread
+    import threading
+    import time
+    from conftest import random_rays
+    o, d = random_rays(bunny, 200_000, seed=2)
+    bunny.build(accel="brute")
+    try:
+        timer = threading.Timer(0.5, _thread.interrupt_main)
+        start = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            bunny.intersect(o, d)
+        timer.cancel()
+        assert time.perf_counter() - start < 30
+    finally:
+        bunny.build()

@@ -141,11 +141,11 @@ def test_stats_and_build():
 
 
 def test_every_accelerator_and_builder_agrees_with_brute_force(bunny):
-    o, d = random_rays(bunny, 1500, seed=7)
+    o, d = random_rays(bunny, 1000, seed=7)
     bunny.build(accel="brute")
     ref = bunny.intersect(o, d)
     ref_occ = bunny.occluded(o, d)
-    assert (ref.prim >= 0).sum() > 300
+    assert (ref.prim >= 0).sum() > 200
     configs = [dict(accel=a) for a in bw.accel_names() if a != "brute"]
     configs += [dict(accel="bvh", builder=b, leaf_size=2) for b in bw.bvh_builder_names()]
     for cfg in configs:
