@@ -21,6 +21,7 @@ if(BOXWOOD_FUZZ)
   endif()
   set(BOXWOOD_SANITIZE ON CACHE BOOL "" FORCE)
 endif()
+option(BOXWOOD_PYTHON "Build the Python module boxwood._boxwood (nanobind) into build/python" OFF)
 
 include(cmake/warnings.cmake)
 
@@ -50,4 +51,7 @@ endif()
 if(BOXWOOD_BUILD_BENCH)
   find_package(benchmark QUIET)
   add_subdirectory(bench)
+endif()
+if(BOXWOOD_PYTHON)
+  add_subdirectory(python)  # after the tests, so its pytest suite can register with ctest
 endif()

@@ -106,24 +106,6 @@ auto with_option(const std::string& option, const std::string& value, F&& f) {
     }
 }
 
-/// A camera framing the whole bounding box, looking slightly down the -z axis.
-Camera frame_bounds(const BBox& b, float fov_deg, float aspect) {
-    Camera c;
-    c.fov_deg = fov_deg;
-    if (b.is_empty()) {
-        c.eye = {0, 0, 1};
-        c.target = {0, 0, 0};
-        return c;
-    }
-    const Vec3 center = b.center();
-    const float radius = std::max(0.5f * length(b.extent()), 1e-6f);
-    const float half = float(std::min(fov_deg, fov_deg * aspect)) * 3.14159265f / 360.0f;
-    const float distance = radius / std::sin(half) * 1.05f;
-    c.target = center;
-    c.eye = center + normalize(Vec3{0.0f, 0.35f, 1.0f}) * distance;
-    return c;
-}
-
 void check_output(const std::string& out) {
     if (!is_supported_image_path(out))
         throw InvalidArgument("-o " + out + ": unknown image format (expected .png or .exr)");
@@ -159,17 +141,6 @@ Camera choose_camera(const Scene& scene, const std::string& scene_path, const st
     }
     if (source) *source = camera_source;
     return camera;
-}
-
-MaterialMapping material_mapping_for(const std::string& scene_path) {
-    const std::string ext = std::filesystem::path(scene_path).extension().string();
-    return ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB" ? MaterialMapping::gltf : MaterialMapping::mtl;
-}
-
-Vec3 default_environment(const Scene& scene) {
-    bool has_emitters = false;
-    for (const Material& m : scene.materials) has_emitters = has_emitters || m.emission.x > 0 || m.emission.y > 0 || m.emission.z > 0;
-    return has_emitters ? Vec3{0, 0, 0} : Vec3{1, 1, 1};
 }
 
 namespace {

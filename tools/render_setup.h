@@ -14,9 +14,6 @@ namespace boxwood::cli {
 /// `source` receives where it came from. Throws IoError/ParseError for a bad camera file.
 Camera choose_camera(const Scene& scene, const std::string& scene_path, const std::string& camera_file, float fov_deg,
                      float aspect, std::string* source = nullptr);
-/// glTF material mapping for .gltf/.glb, MTL otherwise.
-render::MaterialMapping material_mapping_for(const std::string& scene_path);
-/// The environment `path` uses by default: black when the scene has emitters, else white.
-Vec3 default_environment(const Scene& scene);
+// material_mapping_for() and default_environment() live in boxwood/render/render_scene.h.
 
 }  // namespace boxwood::cli
