@@ -1,4 +1,4 @@
-# boxwood_accel: the Accel interface, brute force and the BVH (builders + traversal).
+# boxwood_accel: the Accel interface, brute force, the BVH (builders + traversal), grid, octree.
 add_library(boxwood_accel STATIC
   accel.cpp
   brute_force.cpp
@@ -7,6 +7,8 @@ add_library(boxwood_accel STATIC
   bvh/builders/median_split.cpp
   bvh/builders/sweep_sah.cpp
   bvh/builders/binned_sah.cpp
+  grid/grid.cpp
+  octree/octree.cpp
 )
 target_include_directories(boxwood_accel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bvh)
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)

@@ -6,6 +6,8 @@
 
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/accel/grid/grid.h"
+#include "boxwood/accel/octree/octree.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
@@ -33,7 +35,7 @@ void parallel_chunks(std::size_t n, int threads, Body&& body) {
 
 }  // namespace
 
-std::vector<std::string> accel_names() { return {"brute", "bvh"}; }
+std::vector<std::string> accel_names() { return {"brute", "bvh", "octree", "grid"}; }
 
 std::vector<std::string> bvh_builder_names() {
     return {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
@@ -79,7 +81,8 @@ std::string to_string(TraversalKernel kernel) {
 void BuildOptions::validate() const {
     if (!contains_name(accel_names(), accel))
         throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join_names(accel_names()) + ")");
-    if (!contains_name(bvh_builder_names(), builder))
+    // The builder only selects a BVH builder; other structures ignore it (and report "").
+    if (accel == "bvh" && !contains_name(bvh_builder_names(), builder))
         throw InvalidArgument("unknown BVH builder '" + builder + "' (expected " +
                               join_names(bvh_builder_names()) + ")");
     if (leaf_size < 1 || leaf_size > 1024)
@@ -92,11 +95,25 @@ void BuildOptions::validate() const {
         throw InvalidArgument("SAH intersection cost must be a finite value > 0");
     if (threads < 0 || threads > 4096)
         throw InvalidArgument("thread count " + std::to_string(threads) + " is out of range (0..4096, 0 = all cores)");
+    if (!(grid_lambda >= 0.01f) || !(grid_lambda <= 1000.0f))
+        throw InvalidArgument("grid lambda must be a number in 0.01..1000 (cells ~ lambda x triangles)");
+    if (grid_max_resolution < 1 || grid_max_resolution > 4096)
+        throw InvalidArgument("grid max resolution " + std::to_string(grid_max_resolution) +
+                              " is out of range (1..4096 cells per axis)");
+    if (max_references < 1 || max_references > 1024)
+        throw InvalidArgument("max references " + std::to_string(max_references) +
+                              " is out of range (1..1024 references per triangle)");
+    if (octree_leaf_size < 1 || octree_leaf_size > 1024)
+        throw InvalidArgument("octree leaf size " + std::to_string(octree_leaf_size) + " is out of range (1..1024)");
+    if (octree_max_depth < 0 || octree_max_depth > 32)
+        throw InvalidArgument("octree max depth " + std::to_string(octree_max_depth) + " is out of range (0..32)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
     options.validate();
     if (options.accel == "brute") return std::make_unique<BruteForce>(triangles, options.triangle_test);
+    if (options.accel == "grid") return std::make_unique<Grid>(triangles, options);
+    if (options.accel == "octree") return std::make_unique<Octree>(triangles, options);
     return std::make_unique<Bvh>(triangles, options);
 }
 

@@ -29,7 +29,7 @@ enum class TraversalKernel : std::uint8_t {
 
 /// Everything that selects and tunes an accelerator. Defaults are the documented ones.
 struct BuildOptions {
-    std::string accel = "bvh";           ///< brute | bvh
+    std::string accel = "bvh";           ///< brute | bvh | grid | octree
     std::string builder = "binned-sah";  ///< median-alternate | median-longest | sweep-sah | binned-sah
     int leaf_size = 4;                   ///< median: split while a node holds more; SAH: see docs
     int bins = 32;                       ///< binned-sah: bins per axis (2..256)
@@ -39,6 +39,11 @@ struct BuildOptions {
     TraversalKernel kernel = TraversalKernel::iterative;
     TriangleTest triangle_test = TriangleTest::watertight;
     int threads = 0;                     ///< build threads; 0 = all cores
+    float grid_lambda = 4.0f;            ///< grid: about lambda x N cells (0.01..1000)
+    int grid_max_resolution = 512;       ///< grid: at most this many cells per axis (1..4096)
+    int max_references = 32;             ///< grid, octree: at most this x N triangle references (1..1024)
+    int octree_leaf_size = 8;            ///< octree: subdivide while a cell holds more (1..1024)
+    int octree_max_depth = 16;           ///< octree: root = 0, no cell deeper (0..32)
 
     /// Throws InvalidArgument naming the parameter if a value is out of range or unknown.
     void validate() const;
@@ -56,6 +61,12 @@ struct AccelStats {
     std::uint64_t bytes = 0;      ///< memory of the structure (nodes + reordered triangles + ids)
     double build_ms = 0.0;
     double sah_cost = 0.0;        ///< DESIGN.md s.3: traversal and intersection costs fixed at 1
+    // Space subdivision only (grid, octree); 0 elsewhere.
+    std::uint64_t references = 0;     ///< triangle references in all cells (a triangle counts once per cell)
+    std::uint64_t reference_cap = 0; ///< the cap on references (max_references x kept triangles)
+    bool capped = false;              ///< the reference cap or the depth cap limited the structure
+    std::uint64_t empty_leaves = 0;   ///< cells/leaves holding no triangle
+    int resolution[3] = {0, 0, 0};    ///< grid: cells per axis
 };
 
 /// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.

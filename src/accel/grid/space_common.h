@@ -1,0 +1,146 @@
+#pragma once
+/// \file space_common.h
+/// Pieces the space-subdivision structures (uniform grid, octree) share: the kept triangles,
+/// conservative cell bounds, the double-precision slab test, the stop rule and the cell's
+/// triangle loop. See docs/accel.md ("Space subdivision: why the answers stay exact").
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+
+namespace boxwood::space {
+
+/// Relative slack on t used by the stop and cull rules: a cell is skipped only when it starts
+/// beyond best_t * (1 + t_slack). It covers the rounding of a triangle test's t (the watertight
+/// test keeps at least ~12 good bits before it falls back to double), so a triangle whose
+/// reported t ties or beats the closest hit is never left in an unvisited cell.
+inline constexpr double t_slack = 0x1p-10;
+
+/// The far end of the t range a later cell must start before to be worth visiting.
+inline double cull_limit(float best_t) {
+    const double b = best_t;
+    return b + std::fabs(b) * t_slack;
+}
+
+/// Box in double precision.
+struct DBox {
+    double lo[3], hi[3];
+};
+
+/// Non-degenerate triangles in scene order and their primitive ids (increasing).
+struct KeptTriangles {
+    std::vector<Triangle> triangles;
+    std::vector<std::uint32_t> prim_ids;
+    std::uint64_t degenerate = 0;
+};
+
+inline KeptTriangles keep_non_degenerate(std::span<const Triangle> triangles) {
+    KeptTriangles k;
+    k.triangles.reserve(triangles.size());
+    k.prim_ids.reserve(triangles.size());
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+        if (is_degenerate(triangles[i])) continue;
+        k.triangles.push_back(triangles[i]);
+        k.prim_ids.push_back(std::uint32_t(i));
+    }
+    k.degenerate = triangles.size() - k.triangles.size();
+    return k;
+}
+
+/// The margin every triangle box is grown by before it is assigned to cells: 2^-20 of the
+/// largest coordinate magnitude or extent of the scene. It swamps the double-precision rounding
+/// of cell indices and slab distances, and the float rounding of where a triangle test says a ray
+/// crosses a triangle, so a triangle is in every cell a ray can be in when the test reports a hit.
+inline double cell_margin(const BBox& scene) {
+    double m = 0.0;
+    for (int a = 0; a < 3; ++a) {
+        m = std::max({m, std::fabs(double(scene.lo[a])), std::fabs(double(scene.hi[a])),
+                      double(scene.hi[a]) - double(scene.lo[a])});
+    }
+    return m * 0x1p-20 + 1e-30;
+}
+
+/// Triangle boxes grown by `margin`, in double.
+inline std::vector<DBox> grown_boxes(const std::vector<Triangle>& tris, double margin) {
+    std::vector<DBox> boxes(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+        const BBox b = tris[i].bounds();
+        for (int a = 0; a < 3; ++a) {
+            boxes[i].lo[a] = double(b.lo[a]) - margin;
+            boxes[i].hi[a] = double(b.hi[a]) + margin;
+        }
+    }
+    return boxes;
+}
+
+/// The union of `boxes`, grown once more by `margin` (so every triangle lies strictly inside).
+inline DBox union_box(const std::vector<DBox>& boxes, double margin) {
+    DBox u{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    for (const DBox& b : boxes) {
+        for (int a = 0; a < 3; ++a) {
+            u.lo[a] = std::min(u.lo[a], b.lo[a]);
+            u.hi[a] = std::max(u.hi[a], b.hi[a]);
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        u.lo[a] -= margin;
+        u.hi[a] += margin;
+    }
+    return u;
+}
+
+inline double surface_area(const DBox& b) {
+    const double dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+}
+
+/// Per-ray constants in double.
+struct DRay {
+    double org[3];
+    double inv_dir[3];  ///< +-inf for a zero component (the sign of the zero kept)
+    explicit DRay(const Ray& r) {
+        for (int a = 0; a < 3; ++a) {
+            org[a] = r.org[a];
+            inv_dir[a] = 1.0 / double(r.dir[a]);
+        }
+    }
+};
+
+/// Slab test of a box against [t0, t1] in double. A NaN from 0 * inf (an axis-parallel ray
+/// whose origin lies on a slab plane) is ignored by the comparisons: inside that slab.
+inline bool slab(const DRay& r, const double lo[3], const double hi[3], double& t0, double& t1) {
+    for (int a = 0; a < 3; ++a) {
+        double tn = (lo[a] - r.org[a]) * r.inv_dir[a];
+        double tf = (hi[a] - r.org[a]) * r.inv_dir[a];
+        if (std::signbit(r.inv_dir[a])) std::swap(tn, tf);
+        t0 = tn > t0 ? tn : t0;
+        t1 = tf < t1 ? tf : t1;
+    }
+    return t0 <= t1;
+}
+
+/// Tests the triangles `refs` index; keeps the closest hit (lowest primitive id on exact ties,
+/// as brute force does). With AnyHit returns true at the first hit.
+template <TriangleTest Test, bool AnyHit>
+[[gnu::always_inline]] inline bool test_cell(const std::uint32_t* refs, std::uint32_t count, const Triangle* tris,
+                                             const std::uint32_t* prim_ids, const Ray& ray,
+                                             const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
+    for (std::uint32_t i = 0; i < count; ++i) {
+        const std::uint32_t k = refs[i];
+        TriangleHit h;
+        if (tester(ray, tris[k], best_t, h)) {
+            if constexpr (AnyHit) return true;
+            const std::uint32_t prim = prim_ids[k];
+            if (h.t < best_t || prim < hit.prim) {
+                best_t = h.t;
+                hit = {h.t, prim, h.u, h.v};
+            }
+        }
+    }
+    return false;
+}
+
+}  // namespace boxwood::space
