@@ -74,6 +74,30 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
     app.add_option("--threads", args.threads, "Threads for building and tracing; 0 = all cores")
         ->capture_default_str()
         ->group(accel_group);
+    add_space_options(app, args);
+}
+
+void add_space_options(CLI::App& app, AccelArgs& args) {
+    const std::string group = "Accelerator";
+    app.add_option("--grid-lambda", args.grid_lambda,
+                   "grid: cell density, about lambda x triangles cells in all (0.01..1000)")
+        ->capture_default_str()
+        ->group(group);
+    app.add_option("--grid-max-resolution", args.grid_max_resolution, "grid: at most this many cells per axis (1..4096)")
+        ->capture_default_str()
+        ->group(group);
+    app.add_option("--max-references", args.max_references,
+                   "grid, octree: at most this many triangle references per triangle in all cells "
+                   "(1..1024); the grid lowers its resolution, the octree stops splitting")
+        ->capture_default_str()
+        ->group(group);
+    app.add_option("--octree-leaf-size", args.octree_leaf_size,
+                   "octree: split a cell while it holds more triangles (1..1024)")
+        ->capture_default_str()
+        ->group(group);
+    app.add_option("--octree-max-depth", args.octree_max_depth, "octree: deepest cell level, root = 0 (0..32)")
+        ->capture_default_str()
+        ->group(group);
 }
 
 BuildOptions to_build_options(const AccelArgs& args) {
@@ -102,6 +126,20 @@ BuildOptions to_build_options(const AccelArgs& args) {
     check_field("--sah-intersection-cost", args.sah_intersection_cost,
                 [&](BuildOptions& o) { o.sah_intersection_cost = args.sah_intersection_cost; });
     check_field("--threads", args.threads, [&](BuildOptions& o) { o.threads = args.threads; });
+    check_field("--grid-lambda", args.grid_lambda, [&](BuildOptions& o) { o.grid_lambda = args.grid_lambda; });
+    check_field("--grid-max-resolution", args.grid_max_resolution,
+                [&](BuildOptions& o) { o.grid_max_resolution = args.grid_max_resolution; });
+    check_field("--max-references", args.max_references,
+                [&](BuildOptions& o) { o.max_references = args.max_references; });
+    check_field("--octree-leaf-size", args.octree_leaf_size,
+                [&](BuildOptions& o) { o.octree_leaf_size = args.octree_leaf_size; });
+    check_field("--octree-max-depth", args.octree_max_depth,
+                [&](BuildOptions& o) { o.octree_max_depth = args.octree_max_depth; });
+    options.grid_lambda = args.grid_lambda;
+    options.grid_max_resolution = args.grid_max_resolution;
+    options.max_references = args.max_references;
+    options.octree_leaf_size = args.octree_leaf_size;
+    options.octree_max_depth = args.octree_max_depth;
     options.leaf_size = args.leaf_size;
     options.bins = args.bins;
     options.sah_traversal_cost = args.sah_traversal_cost;

@@ -24,11 +24,20 @@ struct AccelArgs {
     float sah_traversal_cost = 1.0f;
     float sah_intersection_cost = 1.0f;
     int threads = 0;
+    float grid_lambda = 4.0f;       ///< grid and octree options: see add_space_options
+    int grid_max_resolution = 512;
+    int max_references = 32;
+    int octree_leaf_size = 8;
+    int octree_max_depth = 24;
 };
 
 /// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
 /// --sah-traversal-cost, --sah-intersection-cost and --threads to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);
+
+/// Adds the grid and octree options (--grid-lambda, --grid-max-resolution, --max-references,
+/// --octree-leaf-size, --octree-max-depth); add_accel_options includes them.
+void add_space_options(CLI::App& app, AccelArgs& args);
 
 /// Converts and validates the options. Throws InvalidArgument whose message starts with the
 /// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh)").

@@ -12,6 +12,7 @@
 
 #include "bench_harness.h"
 #include "boxwood/core/error.h"
+#include "boxwood/core/strings.h"
 #include "commands.h"
 
 namespace boxwood::cli {
@@ -73,7 +74,8 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         "--reps passes after a warm-up) on 1 and on all threads, and nodes/triangles per ray. With no "
         "SCENE, uses the built-in scene.");
     cmd->add_option("SCENE", args.scene, "Scene file: .obj, .ply, .gltf or .glb (default: the built-in scene)");
-    cmd->add_option("--accel", args.accel, "Accelerators: brute, bvh, a comma list, or all")->capture_default_str();
+    cmd->add_option("--accel", args.accel, "Accelerators: " + join_names(accel_names()) + ", a comma list, or all")
+        ->capture_default_str();
     cmd->add_option("--builder", args.builder, "BVH builders: a name, a comma list, or all")->capture_default_str();
     cmd->add_option("--variants", args.variants,
                     "Extra rows besides each builder's fast kernel (the recursive kernel and each other "
@@ -110,6 +112,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();
+    add_space_options(*cmd, args.accel_args);
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");
     return cmd;

@@ -44,6 +44,7 @@ int run_stats(const StatsArgs& args) {
     const std::unique_ptr<Accel> accel = build_accel(triangles, options);
     const AccelStats stats = accel->stats();
     const bool is_bvh = stats.accel == "bvh";
+    const bool is_space = stats.accel == "grid" || stats.accel == "octree";
     const double bytes_per_triangle = stats.triangles ? double(stats.bytes) / double(stats.triangles) : 0.0;
 
     if (args.json) {
@@ -69,6 +70,21 @@ int run_stats(const StatsArgs& args) {
         j["max_depth"] = stats.max_depth;
         j["bytes"] = stats.bytes;
         j["bytes_per_triangle"] = bytes_per_triangle;
+        if (is_space) {  // grid and octree: cells, references and the caps that bound them
+            j["references"] = stats.references;
+            j["reference_cap"] = stats.reference_cap;
+            j["capped"] = stats.capped;
+            j["empty_leaves"] = stats.empty_leaves;
+            j["max_references"] = options.max_references;
+            if (stats.accel == "grid") {
+                j["resolution"] = {stats.resolution[0], stats.resolution[1], stats.resolution[2]};
+                j["grid_lambda"] = options.grid_lambda;
+                j["grid_max_resolution"] = options.grid_max_resolution;
+            } else {
+                j["octree_leaf_size"] = options.octree_leaf_size;
+                j["octree_max_depth"] = options.octree_max_depth;
+            }
+        }
         std::cout << j.dump(2) << '\n';
         return 0;
     }
@@ -96,6 +112,15 @@ int run_stats(const StatsArgs& args) {
     row("leaves", std::to_string(stats.leaves));
     row("max depth", std::to_string(stats.max_depth));
     row("bytes", std::to_string(stats.bytes) + num(" (%.1f per triangle)", bytes_per_triangle));
+    if (is_space) {
+        if (stats.accel == "grid")
+            row("resolution", std::to_string(stats.resolution[0]) + " x " + std::to_string(stats.resolution[1]) +
+                                  " x " + std::to_string(stats.resolution[2]));
+        row("empty leaves", std::to_string(stats.empty_leaves));
+        row("references", std::to_string(stats.references) +
+                              num(" (%.2f per triangle", stats.triangles ? double(stats.references) / double(stats.triangles) : 0.0) +
+                              ", cap " + std::to_string(stats.reference_cap) + (stats.capped ? ", capped)" : ")"));
+    }
     return 0;
 }
 

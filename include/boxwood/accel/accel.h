@@ -43,7 +43,7 @@ struct BuildOptions {
     int grid_max_resolution = 512;       ///< grid: at most this many cells per axis (1..4096)
     int max_references = 32;             ///< grid, octree: at most this x N triangle references (1..1024)
     int octree_leaf_size = 8;            ///< octree: subdivide while a cell holds more (1..1024)
-    int octree_max_depth = 16;           ///< octree: root = 0, no cell deeper (0..32)
+    int octree_max_depth = 24;           ///< octree: root = 0, no cell deeper (0..32)
 
     /// Throws InvalidArgument naming the parameter if a value is out of range or unknown.
     void validate() const;

@@ -187,13 +187,12 @@ bool Grid::trace(const Ray& ray, Hit& hit, TraversalCounters* counters) const {
     bool found = false;
     const Triangle* tris = triangles_.data();
     const std::uint32_t* ids = prim_ids_.data();
+    space::Mailbox mailbox;
     walk(ray, [&](std::size_t c, double t_exit) {
         const std::uint32_t begin = cell_start_[c], count = cell_start_[c + 1] - begin;
-        if constexpr (Count) {
-            counters->nodes_visited++;
-            counters->triangles_tested += count;
-        }
-        if (space::test_cell<Test, AnyHit>(refs_.data() + begin, count, tris, ids, ray, tester, best_t, hit)) {
+        if constexpr (Count) counters->nodes_visited++;
+        if (space::test_cell<Test, AnyHit, Count>(refs_.data() + begin, count, tris, ids, ray, tester, best_t, hit,
+                                                  mailbox, counters)) {
             found = true;
             return true;
         }

@@ -50,17 +50,19 @@ inline KeptTriangles keep_non_degenerate(std::span<const Triangle> triangles) {
     return k;
 }
 
-/// The margin every triangle box is grown by before it is assigned to cells: 2^-20 of the
-/// largest coordinate magnitude or extent of the scene. It swamps the double-precision rounding
-/// of cell indices and slab distances, and the float rounding of where a triangle test says a ray
-/// crosses a triangle, so a triangle is in every cell a ray can be in when the test reports a hit.
+/// The margin every triangle box is grown by before it is assigned to cells: 2^-22 of the
+/// largest coordinate magnitude or extent of the scene (4 float ulps of the largest coordinate).
+/// It swamps the double-precision rounding of cell indices and slab distances, and the float
+/// rounding of where a triangle test says a ray crosses a triangle, so a triangle is in every
+/// cell a ray can be in when the test reports a hit. (Rounding along the ray is covered by
+/// t_slack instead.)
 inline double cell_margin(const BBox& scene) {
     double m = 0.0;
     for (int a = 0; a < 3; ++a) {
         m = std::max({m, std::fabs(double(scene.lo[a])), std::fabs(double(scene.hi[a])),
                       double(scene.hi[a]) - double(scene.lo[a])});
     }
-    return m * 0x1p-20 + 1e-30;
+    return m * 0x1p-22 + 1e-30;
 }
 
 /// Triangle boxes grown by `margin`, in double.
@@ -122,14 +124,33 @@ inline bool slab(const DRay& r, const double lo[3], const double hi[3], double& 
     return t0 <= t1;
 }
 
+/// The last few triangles a ray tested (mailboxing): a triangle referenced by several cells
+/// along the ray is tested once. Skipping a repeat is exact: the test is deterministic, so a
+/// second test could only give the same answer.
+struct Mailbox {
+    static constexpr int size = 8;
+    std::uint32_t ids[size] = {~0u, ~0u, ~0u, ~0u, ~0u, ~0u, ~0u, ~0u};
+    unsigned next = 0;
+    /// True if `k` was seen; otherwise remembers it.
+    bool seen(std::uint32_t k) {
+        bool found = false;
+        for (int i = 0; i < size; ++i) found |= ids[i] == k;
+        if (!found) ids[next++ % size] = k;
+        return found;
+    }
+};
+
 /// Tests the triangles `refs` index; keeps the closest hit (lowest primitive id on exact ties,
 /// as brute force does). With AnyHit returns true at the first hit.
-template <TriangleTest Test, bool AnyHit>
+template <TriangleTest Test, bool AnyHit, bool Count>
 [[gnu::always_inline]] inline bool test_cell(const std::uint32_t* refs, std::uint32_t count, const Triangle* tris,
                                              const std::uint32_t* prim_ids, const Ray& ray,
-                                             const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
+                                             const TriangleTester<Test>& tester, float& best_t, Hit& hit,
+                                             Mailbox& mailbox, TraversalCounters* counters) {
     for (std::uint32_t i = 0; i < count; ++i) {
         const std::uint32_t k = refs[i];
+        if (mailbox.seen(k)) continue;
+        if constexpr (Count) counters->triangles_tested++;
         TriangleHit h;
         if (tester(ray, tris[k], best_t, h)) {
             if constexpr (AnyHit) return true;
