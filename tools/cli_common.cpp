@@ -109,6 +109,7 @@ BuildOptions to_build_options(const AccelArgs& args) {
     });
     with_option("--builder", [&] {
         BuildOptions probe;
+        probe.accel = args.accel;  // only the BVH has builders; other structures ignore the name
         probe.builder = args.builder;
         probe.validate();
     });
