@@ -16,6 +16,25 @@
 namespace boxwood {
 namespace {
 
+/// True when some point of the triangle (a 17 x 17 barycentric lattice: vertices, edge points and
+/// inside points) lies in the closed box lo..hi: the triangle touches the box, so any conservative
+/// assignment must list it there.
+bool samples_touch(const Triangle& tri, const double lo[3], const double hi[3]) {
+    constexpr int n = 16;
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+            const double u = double(i) / n, v = double(j) / n;
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+                const double p = (1 - u - v) * tri.p0[a] + u * tri.p1[a] + v * tri.p2[a];
+                inside = inside && p >= lo[a] && p <= hi[a];
+            }
+            if (inside) return true;
+        }
+    return false;
+}
+
+
 BuildOptions grid_options(float lambda = 4.0f) {
     BuildOptions o;
     o.accel = "grid";
@@ -247,7 +266,9 @@ TEST(Grid, StatsEqualARecount) {
     const double ex = cs[0] * r[0], ey = cs[1] * r[1], ez = cs[2] * r[2];
     const double ratio = (cs[0] * cs[1] + cs[1] * cs[2] + cs[2] * cs[0]) / (ex * ey + ey * ez + ez * ex);
     EXPECT_NEAR(s.sah_cost, 1.0 + ratio * double(refs), 1e-6 * s.sah_cost);
-    // Conservative assignment: a triangle is in every cell its box overlaps.
+    // Conservative assignment: a triangle is in every cell it touches; and the separating-axis
+    // test keeps it out of most cells its bounding box merely overlaps.
+    std::uint64_t box_overlaps = 0;
     for (std::size_t t = 0; t < grid.triangles().size(); t += 7) {
         const BBox b = grid.triangles()[t].bounds();
         for (std::size_t c = 0; c < grid.cell_count(); ++c) {
@@ -255,11 +276,17 @@ TEST(Grid, StatsEqualARecount) {
             cell_box(grid, c, lo, hi);
             bool overlaps = true;
             for (int a = 0; a < 3; ++a) overlaps = overlaps && b.lo[a] <= hi[a] && b.hi[a] >= lo[a];
-            if (!overlaps) continue;
+            box_overlaps += overlaps;
+            if (!samples_touch(grid.triangles()[t], lo, hi)) continue;
             const auto cell = grid.cell(c);
             EXPECT_TRUE(std::binary_search(cell.begin(), cell.end(), std::uint32_t(t))) << "triangle " << t << " cell " << c;
         }
     }
+    std::uint64_t listed = 0;
+    for (std::size_t t = 0; t < grid.triangles().size(); t += 7)
+        for (std::size_t c = 0; c < grid.cell_count(); ++c)
+            listed += std::binary_search(grid.cell(c).begin(), grid.cell(c).end(), std::uint32_t(t));
+    EXPECT_LT(listed, box_overlaps);
 }
 
 TEST(Grid, EmptyAndAllDegenerateScenesMiss) {

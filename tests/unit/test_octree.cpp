@@ -17,6 +17,25 @@
 namespace boxwood {
 namespace {
 
+/// True when some point of the triangle (a 17 x 17 barycentric lattice: vertices, edge points and
+/// inside points) lies in the closed box lo..hi: the triangle touches the box, so any conservative
+/// assignment must list it there.
+bool samples_touch(const Triangle& tri, const double lo[3], const double hi[3]) {
+    constexpr int n = 16;
+    for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+            const double u = double(i) / n, v = double(j) / n;
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) {
+                const double p = (1 - u - v) * tri.p0[a] + u * tri.p1[a] + v * tri.p2[a];
+                inside = inside && p >= lo[a] && p <= hi[a];
+            }
+            if (inside) return true;
+        }
+    return false;
+}
+
+
 BuildOptions octree_options(int leaf_size = 8, int max_depth = 24) {
     BuildOptions o;
     o.accel = "octree";
@@ -90,14 +109,11 @@ TEST(Octree, StatsEqualARecountAndAssignmentIsConservative) {
         refs += n.count;
         empty += n.count == 0;
         sah += area(lo, hi) / root_area * n.count;
-        // Conservative: every triangle whose box overlaps the leaf is listed in it.
+        // Conservative: every triangle that touches the leaf is listed in it.
         const auto begin = o.refs().begin() + n.index, end = begin + n.count;
         EXPECT_TRUE(std::is_sorted(begin, end));
         for (std::size_t t = 0; t < o.triangles().size(); t += 11) {
-            const BBox b = o.triangles()[t].bounds();
-            bool overlaps = true;
-            for (int a = 0; a < 3; ++a) overlaps = overlaps && b.lo[a] <= hi[a] && b.hi[a] >= lo[a];
-            if (overlaps) {
+            if (samples_touch(o.triangles()[t], lo, hi)) {
                 EXPECT_TRUE(std::binary_search(begin, end, std::uint32_t(t))) << "triangle " << t;
             }
         }

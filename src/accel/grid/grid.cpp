@@ -113,18 +113,31 @@ Grid::Grid(std::span<const Triangle> input, const BuildOptions& options) : test_
                 ranges[t][a + 3] = clamp_index((boxes[t].hi[a] - lo_[a]) * inv_cell_[a], res_[a]);
             }
         }
-        auto for_cells = [&](const std::array<int, 6>& rg, auto&& f) {
+        // The cells of a triangle's box range that the triangle itself comes within the margin of
+        // (separating-axis test; a range of one cell needs none). The cap above was checked on
+        // the box ranges, an upper bound.
+        auto for_cells = [&](std::size_t t, auto&& f) {
+            const std::array<int, 6>& rg = ranges[t];
+            const bool single = rg[0] == rg[3] && rg[1] == rg[4] && rg[2] == rg[5];
             for (int z = rg[2]; z <= rg[5]; ++z)
                 for (int y = rg[1]; y <= rg[4]; ++y)
-                    for (int x = rg[0]; x <= rg[3]; ++x)
-                        f(std::size_t(x) + std::size_t(res_[0]) * (std::size_t(y) + std::size_t(res_[1]) * std::size_t(z)));
+                    for (int x = rg[0]; x <= rg[3]; ++x) {
+                        const int idx[3] = {x, y, z};
+                        double clo[3], chi[3];
+                        for (int a = 0; a < 3; ++a) {
+                            clo[a] = lo_[a] + idx[a] * cell_size_[a];
+                            chi[a] = lo_[a] + (idx[a] + 1) * cell_size_[a];
+                        }
+                        if (single || space::triangle_overlaps_box(triangles_[t], clo, chi, margin))
+                            f(std::size_t(x) + std::size_t(res_[0]) * (std::size_t(y) + std::size_t(res_[1]) * std::size_t(z)));
+                    }
         };
-        for (std::size_t t = 0; t < n; ++t) for_cells(ranges[t], [&](std::size_t c) { cell_start_[c + 1]++; });
+        for (std::size_t t = 0; t < n; ++t) for_cells(t, [&](std::size_t c) { cell_start_[c + 1]++; });
         for (std::size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
         refs_.resize(cell_start_[cells]);
         std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
         for (std::size_t t = 0; t < n; ++t)
-            for_cells(ranges[t], [&](std::size_t c) { refs_[fill[c]++] = std::uint32_t(t); });
+            for_cells(t, [&](std::size_t c) { refs_[fill[c]++] = std::uint32_t(t); });
 
         // DESIGN.md s.3 with the grid as one root whose children are all the cells.
         const space::DBox cell_box{{0, 0, 0}, {cell_size_[0], cell_size_[1], cell_size_[2]}};

@@ -94,6 +94,52 @@ inline DBox union_box(const std::vector<DBox>& boxes, double margin) {
     return u;
 }
 
+/// Separating-axis test (Akenine-Moller 2001) of a triangle against the box lo..hi grown by
+/// `margin` on every side, in double: true unless an axis separates them. Used after the bounding
+/// boxes overlap, so only the triangle normal and the nine edge-cross axes are tried. With the
+/// margin it is conservative: it accepts every cell within `margin` (per axis) of the triangle.
+inline bool triangle_overlaps_box(const Triangle& tri, const double lo[3], const double hi[3], double margin) {
+    double c[3], h[3], v[3][3];
+    for (int a = 0; a < 3; ++a) {
+        c[a] = 0.5 * (lo[a] + hi[a]);
+        h[a] = 0.5 * (hi[a] - lo[a]) + margin;
+        v[0][a] = double(tri.p0[a]) - c[a];
+        v[1][a] = double(tri.p1[a]) - c[a];
+        v[2][a] = double(tri.p2[a]) - c[a];
+    }
+    double e[3][3];
+    for (int a = 0; a < 3; ++a) {
+        e[0][a] = v[1][a] - v[0][a];
+        e[1][a] = v[2][a] - v[1][a];
+        e[2][a] = v[0][a] - v[2][a];
+    }
+    // Nine axes: unit axis i x edge j. Project the triangle and the box onto each.
+    for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) {
+            const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+            // axis = e_i x edge = (0.. with components on i1, i2): (-edge[i2] on i1, edge[i1] on i2)
+            const double ax1 = -e[j][i2], ax2 = e[j][i1];
+            double pmin = INFINITY, pmax = -INFINITY;
+            for (int k = 0; k < 3; ++k) {
+                const double p = ax1 * v[k][i1] + ax2 * v[k][i2];
+                pmin = std::min(pmin, p);
+                pmax = std::max(pmax, p);
+            }
+            const double r = h[i1] * std::fabs(ax1) + h[i2] * std::fabs(ax2);
+            // Relative slack for the rounding of these products (far below the margin's effect).
+            const double slack = 1e-12 * (std::fabs(pmin) + std::fabs(pmax) + r);
+            if (pmin > r + slack || pmax < -r - slack) return false;
+        }
+    }
+    // The triangle's plane.
+    const double n[3] = {e[0][1] * e[1][2] - e[0][2] * e[1][1], e[0][2] * e[1][0] - e[0][0] * e[1][2],
+                         e[0][0] * e[1][1] - e[0][1] * e[1][0]};
+    const double d = n[0] * v[0][0] + n[1] * v[0][1] + n[2] * v[0][2];
+    const double r = h[0] * std::fabs(n[0]) + h[1] * std::fabs(n[1]) + h[2] * std::fabs(n[2]);
+    const double slack = 1e-12 * (std::fabs(d) + r);
+    return std::fabs(d) <= r + slack;
+}
+
 inline double surface_area(const DBox& b) {
     const double dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
     return 2.0 * (dx * dy + dy * dz + dz * dx);

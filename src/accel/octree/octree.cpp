@@ -39,6 +39,8 @@ struct Builder {
     double sah = 0.0, root_area = 1.0;
     std::uint64_t empty_leaves = 0;
     double min_side = 0.0;  ///< cells this small are not split (they cannot beat the margin)
+    double margin = 0.0;
+    const std::vector<Triangle>* tris_in = nullptr;
 
     /// A cell waiting to be split or made a leaf. Cells are processed breadth first, so the
     /// reference budget goes to coarse levels everywhere before fine levels anywhere.
@@ -88,10 +90,18 @@ struct Builder {
                 if (b.lo[a] <= mid[a]) lo_mask |= 1 << a;
                 if (b.hi[a] >= mid[a]) hi_mask |= 1 << a;
             }
+            const bool one_child = lo_mask == 0 || hi_mask == 0 || (lo_mask & hi_mask) == 0;
             for (int c = 0; c < 8; ++c) {
                 bool in = true;
                 for (int a = 0; a < 3; ++a) in = in && (((c >> a) & 1) ? (hi_mask >> a) & 1 : (lo_mask >> a) & 1);
-                if (in) child[c].push_back(t);
+                if (!in) continue;
+                // Boxes overlap; the triangle itself must come within the margin of the child.
+                double clo[3], chi[3];
+                if (!one_child) {
+                    child_box(lo, hi, c, clo, chi);
+                    if (!space::triangle_overlaps_box((*tris_in)[t], clo, chi, margin)) continue;
+                }
+                child[c].push_back(t);
             }
         }
         std::uint64_t sum = 0;
@@ -177,6 +187,8 @@ Octree::Octree(std::span<const Triangle> input, const BuildOptions& options)
         std::vector<std::uint32_t> all(n);
         for (std::size_t i = 0; i < n; ++i) all[i] = std::uint32_t(i);
         b.min_side = 8.0 * margin;
+        b.margin = margin;
+        b.tris_in = &triangles_;
         b.queue.push_back(Builder::Pending{0, std::move(all), {lo_[0], lo_[1], lo_[2]}, {hi_[0], hi_[1], hi_[2]}, 0, n + 1});
         b.run();
         stats_.capped = b.capped;
