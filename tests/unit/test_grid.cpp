@@ -259,7 +259,8 @@ TEST(Grid, StatsEqualARecount) {
     EXPECT_EQ(s.nodes, grid.cell_count() + 1);
     EXPECT_EQ(s.leaves, grid.cell_count());
     EXPECT_EQ(s.max_depth, 1u);
-    EXPECT_EQ(s.bytes, (grid.cell_count() + 1) * 4 + refs * 4 + grid.triangles().size() * (sizeof(Triangle) + 4));
+    EXPECT_EQ(s.bytes, (grid.cell_count() + 1) * 4 + refs * 4 + (grid.cell_count() + 63) / 64 * 8 +
+                           grid.triangles().size() * (sizeof(Triangle) + 4));
     // SAH: the root plus every cell weighted by its area (all cells alike) and triangle count.
     const double* cs = grid.cell_size();
     const auto r = grid.resolution();

@@ -147,11 +147,17 @@ Grid::Grid(std::span<const Triangle> input, const BuildOptions& options) : test_
         stats_.nodes = 1 + cells;
         stats_.leaves = cells;
         stats_.max_depth = 1;
-        for (std::size_t c = 0; c < cells; ++c) stats_.empty_leaves += cell_start_[c] == cell_start_[c + 1];
+        occupied_.assign((cells + 63) / 64, 0);
+        for (std::size_t c = 0; c < cells; ++c) {
+            const bool empty = cell_start_[c] == cell_start_[c + 1];
+            stats_.empty_leaves += empty;
+            if (!empty) occupied_[c >> 6] |= std::uint64_t(1) << (c & 63);
+        }
     }
     stats_.references = refs_.size();
     for (int a = 0; a < 3; ++a) stats_.resolution[a] = res_[a];
     stats_.bytes = cell_start_.size() * sizeof(std::uint32_t) + refs_.size() * sizeof(std::uint32_t) +
+                   occupied_.size() * sizeof(std::uint64_t) +
                    triangles_.size() * (sizeof(Triangle) + sizeof(std::uint32_t));
     stats_.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -201,16 +207,23 @@ bool Grid::trace(const Ray& ray, Hit& hit, TraversalCounters* counters) const {
     const Triangle* tris = triangles_.data();
     const std::uint32_t* ids = prim_ids_.data();
     space::Mailbox mailbox;
+    double limit = space::cull_limit(best_t);
+    const std::uint64_t* occupied = occupied_.data();
     walk(ray, [&](std::size_t c, double t_exit) {
-        const std::uint32_t begin = cell_start_[c], count = cell_start_[c + 1] - begin;
         if constexpr (Count) counters->nodes_visited++;
-        if (space::test_cell<Test, AnyHit, Count>(refs_.data() + begin, count, tris, ids, ray, tester, best_t, hit,
-                                                  mailbox, counters)) {
-            found = true;
-            return true;
+        // Most cells are empty: a bit per cell (small enough to stay in cache) skips them
+        // without touching the offsets.
+        if ((occupied[c >> 6] >> (c & 63)) & 1) {
+            const std::uint32_t begin = cell_start_[c], count = cell_start_[c + 1] - begin;
+            if (space::test_cell<Test, AnyHit, Count>(refs_.data() + begin, count, tris, ids, ray, tester, best_t,
+                                                      hit, mailbox, counters)) {
+                found = true;
+                return true;
+            }
+            limit = space::cull_limit(best_t);
         }
         // Every later cell starts at t >= t_exit: stop once nothing there can tie or beat best_t.
-        return space::cull_limit(best_t) < t_exit;
+        return limit < t_exit;
     });
     return found;
 }

@@ -48,6 +48,7 @@ private:
     std::vector<std::uint32_t> prim_ids_;  ///< their primitive ids
     std::vector<std::uint32_t> cell_start_;  ///< cells + 1 offsets into refs_
     std::vector<std::uint32_t> refs_;      ///< kept-triangle indices, cell by cell
+    std::vector<std::uint64_t> occupied_;  ///< one bit per cell: 1 if it holds any triangle
     std::array<int, 3> res_{0, 0, 0};
     double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0}, cell_size_[3] = {1, 1, 1}, inv_cell_[3] = {1, 1, 1};
     TriangleTest test_;
