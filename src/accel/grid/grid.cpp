@@ -167,7 +167,7 @@ template <typename Visitor>
 void Grid::walk(const Ray& ray, Visitor&& visitor) const {
     if (cell_start_.empty() || !is_valid_ray(ray)) return;
     const space::DRay r(ray);
-    double t0 = ray.tmin, t1 = ray.tmax;
+    double t0 = space::start_limit(ray.tmin), t1 = space::cull_limit(ray.tmax);
     if (!space::slab(r, lo_, hi_, t0, t1)) return;
     int cell[3], step[3];
     double t_next[3];

@@ -25,6 +25,13 @@ inline double cull_limit(float best_t) {
     return b + std::fabs(b) * t_slack;
 }
 
+/// The same slack at the start of the ray: cells are visited from tmin * (1 -+ t_slack) on, so a
+/// triangle whose reported t is just above tmin is not lost in a cell left just before it.
+inline double start_limit(float tmin) {
+    const double b = tmin;
+    return b - std::fabs(b) * t_slack;
+}
+
 /// Box in double precision.
 struct DBox {
     double lo[3], hi[3];

@@ -209,7 +209,7 @@ template <TriangleTest Test, bool AnyHit, bool Count>
 bool Octree::trace(const Ray& ray, Hit& hit, TraversalCounters* counters) const {
     if (nodes_.empty() || !is_valid_ray(ray)) return false;
     const space::DRay r(ray);
-    double root_t0 = ray.tmin, root_t1 = ray.tmax;
+    double root_t0 = space::start_limit(ray.tmin), root_t1 = space::cull_limit(ray.tmax);
     if (!space::slab(r, lo_, hi_, root_t0, root_t1)) return false;
     const TriangleTester<Test> tester(ray);
 
