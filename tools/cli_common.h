@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "boxwood/accel/accel.h"
+#include "boxwood/io/import.h"
 
 namespace boxwood::cli {
 
@@ -24,6 +25,9 @@ struct AccelArgs {
     float sah_traversal_cost = 1.0f;
     float sah_intersection_cost = 1.0f;
     int threads = 0;
+    int kd_max_depth = 0;
+    float kd_max_refs = 8.0f;
+    float kd_empty_bonus = 0.2f;
     float grid_lambda = 4.0f;       ///< grid and octree options: see add_space_options
     int grid_max_resolution = 512;
     int max_references = 32;
@@ -32,7 +36,8 @@ struct AccelArgs {
 };
 
 /// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
-/// --sah-traversal-cost, --sah-intersection-cost and --threads to `app`.
+/// --sah-traversal-cost, --sah-intersection-cost, --threads and the kD-tree's --kd-max-depth,
+/// --kd-max-refs and --kd-empty-bonus to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);
 
 /// Adds the grid and octree options (--grid-lambda, --grid-max-resolution, --max-references,
@@ -40,8 +45,11 @@ void add_accel_options(CLI::App& app, AccelArgs& args);
 void add_space_options(CLI::App& app, AccelArgs& args);
 
 /// Converts and validates the options. Throws InvalidArgument whose message starts with the
-/// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh)").
+/// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh, kdtree, bih)").
 BuildOptions to_build_options(const AccelArgs& args);
+
+/// Adds --max-triangles (the import cap against hostile or mistaken input) to `app`.
+void add_limit_options(CLI::App& app, ImportLimits& limits);
 
 /// Milliseconds since `start`.
 double ms_since(std::chrono::steady_clock::time_point start);

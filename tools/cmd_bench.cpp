@@ -37,6 +37,7 @@ struct BenchArgs {
     float fov_deg = 0.0f;
     std::uint64_t synthetic = 0;
     std::uint64_t check_rays = 1000;
+    ImportLimits limits;
     AccelArgs accel_args;  ///< leaf size, bins, triangle test, SAH costs (validated by the CLI helpers)
 };
 
@@ -109,10 +110,17 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         ->capture_default_str();
     cmd->add_option("--leaf-size", args.accel_args.leaf_size, "BVH leaf size")->capture_default_str();
     cmd->add_option("--bins", args.accel_args.bins, "Bins per axis for binned-sah (2..256)")->capture_default_str();
+    cmd->add_option("--kd-max-depth", args.accel_args.kd_max_depth, "kdtree: depth cap 1..64 (0 = auto)")
+        ->capture_default_str();
+    cmd->add_option("--kd-max-refs", args.accel_args.kd_max_refs, "kdtree: references per triangle cap (1..1000)")
+        ->capture_default_str();
+    cmd->add_option("--kd-empty-bonus", args.accel_args.kd_empty_bonus, "kdtree: empty-space SAH bonus [0, 1)")
+        ->capture_default_str();
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();
     add_space_options(*cmd, args.accel_args);
+    add_limit_options(*cmd, args.limits);
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");
     return cmd;
@@ -121,6 +129,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
 bench::BenchConfig to_config(const BenchArgs& args) {
     bench::BenchConfig cfg;
     cfg.scene = args.scene;
+    cfg.limits = args.limits;
     cfg.synthetic = args.synthetic;
     if (!args.scene.empty() && args.synthetic > 0)
         throw InvalidArgument("--synthetic: give either SCENE or --synthetic N, not both");

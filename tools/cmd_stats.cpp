@@ -27,6 +27,7 @@ CLI::App* add_stats_command(CLI::App& app, StatsArgs& args) {
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, args.accel);
+    add_limit_options(*cmd, args.limits);
     return cmd;
 }
 
@@ -34,7 +35,7 @@ int run_stats(const StatsArgs& args) {
     const BuildOptions options = to_build_options(args.accel);
 
     auto start = std::chrono::steady_clock::now();
-    const Scene scene = args.scene.empty() ? make_builtin_scene() : load_scene(args.scene);
+    const Scene scene = args.scene.empty() ? make_builtin_scene() : load_scene(args.scene, args.limits);
     const std::vector<Triangle> triangles = scene.triangles();
     const double load_ms = ms_since(start);
     const std::string scene_name = args.scene.empty() ? "built-in" : args.scene;
@@ -70,8 +71,18 @@ int run_stats(const StatsArgs& args) {
         j["max_depth"] = stats.max_depth;
         j["bytes"] = stats.bytes;
         j["bytes_per_triangle"] = bytes_per_triangle;
+        if (stats.references > 0) j["references"] = stats.references;
+        if (stats.accel == "kdtree") {
+            j["kd_max_depth"] = options.kd_max_depth;
+            j["kd_max_refs"] = options.kd_max_references;
+            j["kd_empty_bonus"] = options.kd_empty_bonus;
+            j["reference_limit_leaves"] = stats.reference_limit_leaves;
+        }
+        if (stats.depth_limit > 0) {
+            j["depth_limit"] = stats.depth_limit;
+            j["depth_limit_leaves"] = stats.depth_limit_leaves;
+        }
         if (is_space) {  // grid and octree: cells, references and the caps that bound them
-            j["references"] = stats.references;
             j["reference_cap"] = stats.reference_cap;
             j["capped"] = stats.capped;
             j["empty_leaves"] = stats.empty_leaves;
@@ -101,10 +112,8 @@ int run_stats(const StatsArgs& args) {
     row("triangles", std::to_string(stats.triangles));
     row("degenerate", std::to_string(stats.degenerate));
     row("accel", stats.accel);
-    if (is_bvh) {
-        row("builder", stats.builder);
-        row("leaf size", std::to_string(options.leaf_size));
-    }
+    if (is_bvh) row("builder", stats.builder);
+    if (is_bvh || stats.accel == "bih") row("leaf size", std::to_string(options.leaf_size));
     row("load", num("%.1f ms", load_ms));
     row("build", num("%.1f ms", stats.build_ms));
     row("SAH cost", num("%.3f", stats.sah_cost));
@@ -112,14 +121,21 @@ int run_stats(const StatsArgs& args) {
     row("leaves", std::to_string(stats.leaves));
     row("max depth", std::to_string(stats.max_depth));
     row("bytes", std::to_string(stats.bytes) + num(" (%.1f per triangle)", bytes_per_triangle));
+    if (stats.references > 0)
+        row("references", std::to_string(stats.references) +
+                              num(" (%.2f per triangle)", stats.triangles ? double(stats.references) / double(stats.triangles) : 0.0));
+    if (stats.depth_limit > 0)
+        row("depth limit", std::to_string(stats.depth_limit) + " (" + std::to_string(stats.depth_limit_leaves) +
+                               " leaves made there)");
+    if (stats.accel == "kdtree")
+        row("reference limit", num("%g per triangle", options.kd_max_references) + " (" +
+                                   std::to_string(stats.reference_limit_leaves) + " leaves made there)");
     if (is_space) {
         if (stats.accel == "grid")
             row("resolution", std::to_string(stats.resolution[0]) + " x " + std::to_string(stats.resolution[1]) +
                                   " x " + std::to_string(stats.resolution[2]));
         row("empty leaves", std::to_string(stats.empty_leaves));
-        row("references", std::to_string(stats.references) +
-                              num(" (%.2f per triangle", stats.triangles ? double(stats.references) / double(stats.triangles) : 0.0) +
-                              ", cap " + std::to_string(stats.reference_cap) + (stats.capped ? ", capped)" : ")"));
+        row("reference cap", std::to_string(stats.reference_cap) + (stats.capped ? " (a cap or the depth limit was reached)" : ""));
     }
     return 0;
 }

@@ -1,4 +1,4 @@
-# boxwood_accel: the Accel interface, brute force, the BVH (builders + traversal), grid, octree.
+# boxwood_accel: the Accel interface, brute force, the BVH (builders + traversal), the kD-tree, the BIH, the grid and the octree.
 add_library(boxwood_accel STATIC
   accel.cpp
   brute_force.cpp
@@ -7,6 +7,9 @@ add_library(boxwood_accel STATIC
   bvh/builders/median_split.cpp
   bvh/builders/sweep_sah.cpp
   bvh/builders/binned_sah.cpp
+  kdtree/kdtree_build.cpp
+  kdtree/kdtree.cpp
+  bih/bih.cpp
   grid/grid.cpp
   octree/octree.cpp
 )

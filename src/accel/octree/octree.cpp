@@ -38,6 +38,7 @@ struct Builder {
     std::uint64_t depth_reached = 0;
     double sah = 0.0, root_area = 1.0;
     std::uint64_t empty_leaves = 0;
+    std::uint64_t depth_limit_leaves = 0, reference_limit_leaves = 0;
     double min_side = 0.0;  ///< cells this small are not split (they cannot beat the margin)
     double margin = 0.0;
     const std::vector<Triangle>* tris_in = nullptr;
@@ -76,6 +77,7 @@ struct Builder {
         if (tris.size() <= std::size_t(leaf_size)) return make_leaf(node, tris, lo, hi);
         if (depth >= max_depth) {
             capped = true;
+            ++depth_limit_leaves;
             return make_leaf(node, tris, lo, hi);
         }
         if (hi[0] - lo[0] < min_side) return make_leaf(node, tris, lo, hi);
@@ -131,6 +133,7 @@ struct Builder {
         }
         if (projected_refs - tris.size() + sum > cap) {
             capped = true;
+            ++reference_limit_leaves;
             return make_leaf(node, tris, lo, hi);
         }
         projected_refs = projected_refs - tris.size() + sum;
@@ -195,6 +198,9 @@ Octree::Octree(std::span<const Triangle> input, const BuildOptions& options)
         stats_.max_depth = b.depth_reached;
         stats_.sah_cost = b.sah;
         stats_.empty_leaves = b.empty_leaves;
+        stats_.depth_limit = std::uint64_t(options.octree_max_depth);
+        stats_.depth_limit_leaves = b.depth_limit_leaves;
+        stats_.reference_limit_leaves = b.reference_limit_leaves;
         stats_.nodes = nodes_.size();
         for (const OctreeNode& node : nodes_) stats_.leaves += node.is_leaf();
     }
