@@ -119,6 +119,7 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();
+    add_space_options(*cmd, args.accel_args);
     add_limit_options(*cmd, args.limits);
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");

@@ -1,4 +1,4 @@
-# boxwood_accel: the Accel interface, brute force, the BVH (builders + traversal), the kD-tree and the BIH.
+# boxwood_accel: the Accel interface, brute force, the BVH (builders + traversal), the kD-tree, the BIH, the grid and the octree.
 add_library(boxwood_accel STATIC
   accel.cpp
   brute_force.cpp
@@ -10,6 +10,8 @@ add_library(boxwood_accel STATIC
   kdtree/kdtree_build.cpp
   kdtree/kdtree.cpp
   bih/bih.cpp
+  grid/grid.cpp
+  octree/octree.cpp
 )
 target_include_directories(boxwood_accel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bvh)
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)

@@ -8,6 +8,8 @@
 #include "boxwood/accel/bih/bih.h"
 #include "boxwood/accel/bvh/bvh.h"
 #include "boxwood/accel/kdtree/kdtree.h"
+#include "boxwood/accel/grid/grid.h"
+#include "boxwood/accel/octree/octree.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
@@ -35,7 +37,7 @@ void parallel_chunks(std::size_t n, int threads, Body&& body) {
 
 }  // namespace
 
-std::vector<std::string> accel_names() { return {"brute", "bvh", "kdtree", "bih"}; }
+std::vector<std::string> accel_names() { return {"brute", "bvh", "kdtree", "octree", "grid", "bih"}; }
 
 std::vector<std::string> bvh_builder_names() {
     return {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
@@ -101,6 +103,18 @@ void BuildOptions::validate() const {
         throw InvalidArgument("kd-tree reference cap must be between 1 and 1000 references per triangle");
     if (!(kd_empty_bonus >= 0.0f) || !(kd_empty_bonus < 1.0f))
         throw InvalidArgument("kd-tree empty-space bonus must be in [0, 1)");
+    if (!(grid_lambda >= 0.01f) || !(grid_lambda <= 1000.0f))
+        throw InvalidArgument("grid lambda must be a number in 0.01..1000 (cells ~ lambda x triangles)");
+    if (grid_max_resolution < 1 || grid_max_resolution > 4096)
+        throw InvalidArgument("grid max resolution " + std::to_string(grid_max_resolution) +
+                              " is out of range (1..4096 cells per axis)");
+    if (max_references < 1 || max_references > 1024)
+        throw InvalidArgument("max references " + std::to_string(max_references) +
+                              " is out of range (1..1024 references per triangle)");
+    if (octree_leaf_size < 1 || octree_leaf_size > 1024)
+        throw InvalidArgument("octree leaf size " + std::to_string(octree_leaf_size) + " is out of range (1..1024)");
+    if (octree_max_depth < 0 || octree_max_depth > 32)
+        throw InvalidArgument("octree max depth " + std::to_string(octree_max_depth) + " is out of range (0..32)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
@@ -108,6 +122,8 @@ std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const Bu
     if (options.accel == "brute") return std::make_unique<BruteForce>(triangles, options.triangle_test);
     if (options.accel == "kdtree") return std::make_unique<KdTree>(triangles, options);
     if (options.accel == "bih") return std::make_unique<Bih>(triangles, options);
+    if (options.accel == "grid") return std::make_unique<Grid>(triangles, options);
+    if (options.accel == "octree") return std::make_unique<Octree>(triangles, options);
     return std::make_unique<Bvh>(triangles, options);
 }
 
