@@ -74,6 +74,15 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
     app.add_option("--threads", args.threads, "Threads for building and tracing; 0 = all cores")
         ->capture_default_str()
         ->group(accel_group);
+    app.add_option("--bvh-width", args.bvh_width,
+                   "BVH children per node: 2 (binary), 4, 8 (wide, SIMD node tests); 0 = auto: 8 with "
+                   "the iterative kernel and distance order, else 2")
+        ->capture_default_str()
+        ->group(accel_group);
+    app.add_option("--isa", args.isa,
+                   "Wide BVH node test: auto (the fastest this CPU has), scalar, avx2, avx512")
+        ->capture_default_str()
+        ->group(accel_group);
 }
 
 BuildOptions to_build_options(const AccelArgs& args) {
@@ -94,6 +103,12 @@ BuildOptions to_build_options(const AccelArgs& args) {
     with_option("--order", [&] { options.order = parse_traversal_order(args.order); });
     with_option("--kernel", [&] { options.kernel = parse_traversal_kernel(args.kernel); });
     with_option("--triangle-test", [&] { options.triangle_test = parse_triangle_test(args.triangle_test); });
+    with_option("--isa", [&] {
+        options.isa = parse_simd_isa(args.isa);
+        BuildOptions probe;
+        probe.isa = options.isa;
+        probe.validate();
+    });
 
     check_field("--leaf-size", args.leaf_size, [&](BuildOptions& o) { o.leaf_size = args.leaf_size; });
     check_field("--bins", args.bins, [&](BuildOptions& o) { o.bins = args.bins; });
@@ -102,6 +117,14 @@ BuildOptions to_build_options(const AccelArgs& args) {
     check_field("--sah-intersection-cost", args.sah_intersection_cost,
                 [&](BuildOptions& o) { o.sah_intersection_cost = args.sah_intersection_cost; });
     check_field("--threads", args.threads, [&](BuildOptions& o) { o.threads = args.threads; });
+    options.width = args.bvh_width;
+    with_option("--bvh-width " + std::to_string(args.bvh_width), [&] {
+        BuildOptions probe;  // the width with the kernel and order it must go with
+        probe.width = options.width;
+        probe.kernel = options.kernel;
+        probe.order = options.order;
+        probe.validate();
+    });
     options.leaf_size = args.leaf_size;
     options.bins = args.bins;
     options.sah_traversal_cost = args.sah_traversal_cost;

@@ -24,10 +24,12 @@ struct AccelArgs {
     float sah_traversal_cost = 1.0f;
     float sah_intersection_cost = 1.0f;
     int threads = 0;
+    int bvh_width = 0;
+    std::string isa = "auto";
 };
 
 /// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
-/// --sah-traversal-cost, --sah-intersection-cost and --threads to `app`.
+/// --sah-traversal-cost, --sah-intersection-cost, --threads, --bvh-width and --isa to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);
 
 /// Converts and validates the options. Throws InvalidArgument whose message starts with the

@@ -110,6 +110,12 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--triangle-test", args.accel_args.triangle_test,
                     "boxwood's ray-triangle test: watertight, moller-trumbore")
         ->capture_default_str();
+    cmd->add_option("--bvh-width", args.accel_args.bvh_width,
+                    "Width of the fast BVH row: 0 = auto (8), 2, 4, 8 (variant rows cover the others)")
+        ->capture_default_str();
+    cmd->add_option("--isa", args.accel_args.isa,
+                    "ISA of the fast wide-BVH row: auto, scalar, avx2, avx512 (the CPU must have it)")
+        ->capture_default_str();
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");
     return cmd;

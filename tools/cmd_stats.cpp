@@ -59,6 +59,10 @@ int run_stats(const StatsArgs& args) {
         j["sah_intersection_cost"] = options.sah_intersection_cost;
         j["order"] = to_string(options.order);
         j["kernel"] = to_string(options.kernel);
+        if (is_bvh) {
+            j["width"] = stats.width;
+            j["isa"] = stats.isa;
+        }
         j["triangle_test"] = to_string(options.triangle_test);
         j["threads"] = options.threads;
         j["load_ms"] = load_ms;
@@ -88,6 +92,8 @@ int run_stats(const StatsArgs& args) {
     if (is_bvh) {
         row("builder", stats.builder);
         row("leaf size", std::to_string(options.leaf_size));
+        row("width", std::to_string(stats.width));
+        row("isa", stats.isa);
     }
     row("load", num("%.1f ms", load_ms));
     row("build", num("%.1f ms", stats.build_ms));

@@ -37,7 +37,22 @@ public:
         accel = s.accel;
         builder = s.builder;
         const bool bvh = s.accel == "bvh";
-        kernel = options.kernel == TraversalKernel::recursive ? "recursive" : "single";
+        // `single` is the default path (auto width and ISA, iterative, distance order): the
+        // fastest one-ray kernel; every other configuration is named after what it runs.
+        BuildOptions fastest;
+        const bool is_fastest = options.kernel == TraversalKernel::iterative &&
+                                options.order == TraversalOrder::distance &&
+                                resolve_bvh_width(options) == resolve_bvh_width(fastest) &&
+                                (s.width == 2 || resolve_simd_isa(options.isa) == resolve_simd_isa(fastest.isa));
+        if (!bvh) kernel = "single";
+        else if (options.kernel == TraversalKernel::recursive) kernel = "recursive";
+        else if (is_fastest && options.order == TraversalOrder::distance) kernel = "single";
+        else if (s.width == 2) kernel = "bvh2";
+        else kernel = "wide" + std::to_string(s.width) + "-" + s.isa;
+        if (bvh) {
+            width = s.width;
+            isa = s.isa;
+        }
         order = bvh ? to_string(options.order) : "";
         triangle_test = to_string(options.triangle_test);
         threads = options.threads;

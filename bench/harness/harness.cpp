@@ -96,18 +96,33 @@ std::vector<BuildOptions> boxwood_rows(const BenchConfig& cfg) {
             o.builder = builder;
             o.kernel = TraversalKernel::iterative;
             o.order = TraversalOrder::distance;
-            rows.push_back(o);  // the fast kernel
+            rows.push_back(o);  // the fast kernel (width and ISA as asked, auto by default)
             const bool variants = cfg.variants == Variants::all ||
                                   (cfg.variants == Variants::default_builder &&
                                    (has_default ? builder == "binned-sah" : builder == cfg.builders.front()));
             if (!variants) continue;
-            BuildOptions r = o;
+            const int fast_width = resolve_bvh_width(o);
+            const SimdIsa fast_isa = resolve_simd_isa(o.isa);
+            BuildOptions binary = o;
+            binary.width = 2;
+            binary.isa = SimdIsa::auto_;
+            if (fast_width != 2) rows.push_back(binary);  // the binary BVH's fast kernel (reference twin)
+            BuildOptions r = binary;
             r.kernel = TraversalKernel::recursive;
             rows.push_back(r);  // the textbook twin
             for (TraversalOrder order : {TraversalOrder::split_axis_sign, TraversalOrder::centroid_axis}) {
-                BuildOptions p = o;
+                BuildOptions p = binary;
                 p.order = order;
                 rows.push_back(p);  // each other order policy
+            }
+            for (int width : {4, 8}) {  // every other wide width x ISA this CPU runs
+                for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+                    if (!simd_isa_supported(isa) || (width == fast_width && isa == fast_isa)) continue;
+                    BuildOptions w = o;
+                    w.width = width;
+                    w.isa = isa;
+                    rows.push_back(w);
+                }
             }
         }
     }
@@ -268,7 +283,8 @@ Json run_bench(const BenchConfig& cfg) {
         for (BuildOptions o : rows) {
             o.threads = threads;
             progress(cfg, "building boxwood " + o.accel + (o.accel == "bvh" ? " " + o.builder : "") + " (" +
-                              to_string(o.kernel) + ", " + to_string(o.order) + ") on " + std::to_string(threads) +
+                              to_string(o.kernel) + ", " + to_string(o.order) + ", width " +
+                              std::to_string(resolve_bvh_width(o)) + ", " + to_string(resolve_simd_isa(o.isa)) + ") on " + std::to_string(threads) +
                               " thread(s)");
             systems.push_back(make_boxwood_system(triangles, o, cfg.reps, build_budget_ms));
         }
@@ -291,6 +307,8 @@ Json run_bench(const BenchConfig& cfg) {
             j["builder"] = s.builder;
             j["kernel"] = s.kernel;
             if (!s.order.empty()) j["order"] = s.order;
+            if (s.width) j["width"] = *s.width;
+            if (!s.isa.empty()) j["isa"] = s.isa;
             j["triangle_test"] = s.triangle_test;
             j["threads"] = threads;
             const Summary b = summarize(s.build_ms);

@@ -30,9 +30,11 @@ public:
     std::string system;        ///< boxwood | embree
     std::string accel;         ///< brute | bvh (boxwood); bvh (embree)
     std::string builder;       ///< boxwood builder, or Embree's build quality
-    std::string kernel;        ///< single | recursive | packet16
+    std::string kernel;        ///< single (the fastest one-ray path) | bvh2 | wideW-ISA | recursive | packet16
     std::string order;         ///< boxwood BVH child order; "" otherwise
     std::string triangle_test; ///< watertight | moller-trumbore | embree's own
+    std::optional<int> width;  ///< boxwood BVH children per node (2, 4, 8)
+    std::string isa;           ///< boxwood BVH node test ISA (scalar, avx2, avx512)
     int threads = 1;
 
     // Build results.

@@ -7,6 +7,10 @@ add_library(boxwood_accel STATIC
   bvh/builders/median_split.cpp
   bvh/builders/sweep_sah.cpp
   bvh/builders/binned_sah.cpp
+  bvh/wide_bvh.cpp
+  bvh/wide/kernels_scalar.cpp
+  bvh/wide/kernels_avx2.cpp    # AVX2 through target attributes: builds in portable binaries
+  bvh/wide/kernels_avx512.cpp  # AVX-512 F + VL, likewise; chosen at run time (simd_isa_supported)
 )
 target_include_directories(boxwood_accel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bvh)
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)

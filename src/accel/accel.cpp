@@ -6,6 +6,7 @@
 
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
@@ -76,6 +77,52 @@ std::string to_string(TraversalKernel kernel) {
     return kernel == TraversalKernel::iterative ? "iterative" : "recursive";
 }
 
+SimdIsa parse_simd_isa(const std::string& name) {
+    if (name == "auto") return SimdIsa::auto_;
+    if (name == "scalar") return SimdIsa::scalar;
+    if (name == "avx2") return SimdIsa::avx2;
+    if (name == "avx512") return SimdIsa::avx512;
+    throw InvalidArgument("unknown ISA '" + name + "' (expected auto, scalar, avx2 or avx512)");
+}
+
+std::string to_string(SimdIsa isa) {
+    switch (isa) {
+        case SimdIsa::auto_: return "auto";
+        case SimdIsa::scalar: return "scalar";
+        case SimdIsa::avx2: return "avx2";
+        case SimdIsa::avx512: return "avx512";
+    }
+    return "?";
+}
+
+bool simd_isa_supported(SimdIsa isa) {
+    switch (isa) {
+        case SimdIsa::auto_:
+        case SimdIsa::scalar: return true;
+#if defined(__x86_64__) || defined(__i386__)
+        case SimdIsa::avx2: return __builtin_cpu_supports("avx2");
+        case SimdIsa::avx512: return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+        case SimdIsa::avx2:
+        case SimdIsa::avx512: return false;
+#endif
+    }
+    return false;
+}
+
+SimdIsa resolve_simd_isa(SimdIsa isa) {
+    if (isa != SimdIsa::auto_) return isa;
+    if (simd_isa_supported(SimdIsa::avx512)) return SimdIsa::avx512;
+    if (simd_isa_supported(SimdIsa::avx2)) return SimdIsa::avx2;
+    return SimdIsa::scalar;
+}
+
+int resolve_bvh_width(const BuildOptions& options) {
+    if (options.width != 0) return options.width;
+    const bool binary_only = options.kernel != TraversalKernel::iterative || options.order != TraversalOrder::distance;
+    return binary_only ? 2 : 8;
+}
+
 void BuildOptions::validate() const {
     if (!contains_name(accel_names(), accel))
         throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join_names(accel_names()) + ")");
@@ -92,12 +139,23 @@ void BuildOptions::validate() const {
         throw InvalidArgument("SAH intersection cost must be a finite value > 0");
     if (threads < 0 || threads > 4096)
         throw InvalidArgument("thread count " + std::to_string(threads) + " is out of range (0..4096, 0 = all cores)");
+    if (width != 0 && width != 2 && width != 4 && width != 8)
+        throw InvalidArgument("BVH width " + std::to_string(width) + " is not 0 (auto), 2, 4 or 8");
+    if (width > 2 && kernel != TraversalKernel::iterative)
+        throw InvalidArgument("BVH width " + std::to_string(width) +
+                              " has only the iterative kernel (the recursive one needs width 2)");
+    if (width > 2 && order != TraversalOrder::distance)
+        throw InvalidArgument("BVH width " + std::to_string(width) + " orders children by distance only (order '" +
+                              to_string(order) + "' needs width 2)");
+    if (!simd_isa_supported(isa))
+        throw InvalidArgument("ISA '" + to_string(isa) + "' is not supported by this CPU (or this build)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
     options.validate();
     if (options.accel == "brute") return std::make_unique<BruteForce>(triangles, options.triangle_test);
-    return std::make_unique<Bvh>(triangles, options);
+    if (resolve_bvh_width(options) == 2) return std::make_unique<Bvh>(triangles, options);
+    return std::make_unique<WideBvh>(triangles, options);
 }
 
 void Accel::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads) const {

@@ -27,6 +27,14 @@ enum class TraversalKernel : std::uint8_t {
     recursive,  ///< the textbook recursive traversal (reference structure)
 };
 
+/// SIMD instruction set of the wide BVH's node test. `auto_` picks the fastest the CPU has.
+enum class SimdIsa : std::uint8_t {
+    auto_,   ///< avx512 if the CPU has it, else avx2, else scalar
+    scalar,  ///< plain C++ loops over the node's children (the reference twin of the SIMD tests)
+    avx2,    ///< 4/8 child boxes per AVX2 instruction
+    avx512,  ///< AVX-512 (F + VL) compares into mask registers
+};
+
 /// Everything that selects and tunes an accelerator. Defaults are the documented ones.
 struct BuildOptions {
     std::string accel = "bvh";           ///< brute | bvh
@@ -39,10 +47,18 @@ struct BuildOptions {
     TraversalKernel kernel = TraversalKernel::iterative;
     TriangleTest triangle_test = TriangleTest::watertight;
     int threads = 0;                     ///< build threads; 0 = all cores
+    /// bvh: children per node: 2 (binary, scalar kernels), 4 or 8 (wide, SIMD node tests), or
+    /// 0 = auto: 8 with the iterative kernel and distance order, else 2 (the binary BVH is the
+    /// only one with the recursive kernel and the other orders). See resolve_bvh_width().
+    int width = 0;
+    SimdIsa isa = SimdIsa::auto_;        ///< bvh width 4/8: node test ISA (the CPU must have it)
 
     /// Throws InvalidArgument naming the parameter if a value is out of range or unknown.
     void validate() const;
 };
+
+/// The BVH width `options` selects (options.width, or the auto rule for 0).
+int resolve_bvh_width(const BuildOptions& options);
 
 /// Statistics every accelerator reports (DESIGN.md s.3, s.5 `stats --json`).
 struct AccelStats {
@@ -56,6 +72,8 @@ struct AccelStats {
     std::uint64_t bytes = 0;      ///< memory of the structure (nodes + reordered triangles + ids)
     double build_ms = 0.0;
     double sah_cost = 0.0;        ///< DESIGN.md s.3: traversal and intersection costs fixed at 1
+    int width = 0;                ///< bvh: children per node (2, 4, 8); 0 for brute force
+    std::string isa;              ///< bvh: the node test's ISA (scalar, avx2, avx512); "" for brute
 };
 
 /// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.
@@ -98,5 +116,11 @@ TriangleTest parse_triangle_test(const std::string& name);      ///< watertight|
 std::string to_string(TriangleTest test);
 TraversalKernel parse_traversal_kernel(const std::string& name); ///< iterative|recursive
 std::string to_string(TraversalKernel kernel);
+SimdIsa parse_simd_isa(const std::string& name);                  ///< auto|scalar|avx2|avx512
+std::string to_string(SimdIsa isa);
+/// True if this CPU (and this build) can run the ISA's kernels; auto_ and scalar always.
+bool simd_isa_supported(SimdIsa isa);
+/// auto_ -> the fastest ISA this CPU has; any other value unchanged.
+SimdIsa resolve_simd_isa(SimdIsa isa);
 
 }  // namespace boxwood

@@ -4,6 +4,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "build_binary.h"
 #include "builders/build_tree.h"
 #include "flatten.h"
 #include "traverse/traverse.h"
@@ -82,10 +83,9 @@ bvh::BuildTree run_builder(const bvh::BuildInput& input, const std::string& buil
 
 }  // namespace
 
-Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
-    options.validate();
-    const auto start = std::chrono::steady_clock::now();
+namespace bvh {
 
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options) {
     // Keep degenerate triangles out; remember each kept triangle's primitive id.
     std::vector<std::uint32_t> kept;
     kept.reserve(triangles.size());
@@ -98,7 +98,7 @@ Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
         centroids[i] = boxes[i].center();
     }
 
-    bvh::BuildInput input;
+    BuildInput input;
     input.boxes = boxes;
     input.centroids = centroids;
     input.leaf_size = options.leaf_size;
@@ -106,28 +106,44 @@ Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
     input.traversal_cost = options.sah_traversal_cost;
     input.intersection_cost = options.sah_intersection_cost;
 
-    bvh::BuildTree tree;
+    BuildTree tree;
     if (options.threads > 0) {
         tbb::task_arena arena(options.threads);
         arena.execute([&] { tree = run_builder(input, options.builder); });
     } else {
         tree = run_builder(input, options.builder);
     }
-    bvh::FlatTree flat = bvh::flatten(tree);
-    nodes_ = std::move(flat.nodes);
-    triangles_.resize(flat.leaf_order.size());
-    prim_ids_.resize(flat.leaf_order.size());
+    FlatTree flat = flatten(tree);
+    BinaryBuild out;
+    out.nodes = std::move(flat.nodes);
+    out.triangles.resize(flat.leaf_order.size());
+    out.prim_ids.resize(flat.leaf_order.size());
     for (std::size_t i = 0; i < flat.leaf_order.size(); ++i) {
-        prim_ids_[i] = kept[flat.leaf_order[i]];
-        triangles_[i] = triangles[prim_ids_[i]];
+        out.prim_ids[i] = kept[flat.leaf_order[i]];
+        out.triangles[i] = triangles[out.prim_ids[i]];
     }
+    out.degenerate = triangles.size() - kept.size();
+    return out;
+}
+
+}  // namespace bvh
+
+Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
+    options.validate();
+    const auto start = std::chrono::steady_clock::now();
+    bvh::BinaryBuild built = bvh::build_binary(triangles, options);
+    nodes_ = std::move(built.nodes);
+    triangles_ = std::move(built.triangles);
+    prim_ids_ = std::move(built.prim_ids);
 
     stats_.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     stats_.accel = "bvh";
     stats_.builder = options.builder;
     stats_.triangles = triangles.size();
-    stats_.degenerate = triangles.size() - kept.size();
+    stats_.degenerate = built.degenerate;
+    stats_.width = 2;
+    stats_.isa = "scalar";
     stats_.bytes = nodes_.size() * sizeof(BvhNode) + triangles_.size() * sizeof(Triangle) +
                    prim_ids_.size() * sizeof(std::uint32_t);
     bvh::compute_tree_stats(nodes_, stats_);

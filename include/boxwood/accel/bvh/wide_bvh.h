@@ -1,0 +1,80 @@
+#pragma once
+/// \file wide_bvh.h
+/// Wide BVH: the binary binned-SAH (or any builder's) tree collapsed into 4- or 8-wide nodes
+/// whose child boxes are stored as structure-of-arrays, traversed by a scalar, AVX2 or AVX-512
+/// node test chosen at build time from BuildOptions::isa and the CPU's features.
+#include <cstdint>
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+#include "boxwood/core/aligned_allocator.h"
+
+namespace boxwood {
+
+/// One wide node of W children. bounds[k][i] is child i's lo x, y, z (k = 0, 1, 2) and hi
+/// x, y, z (k = 3, 4, 5); an empty slot has lo = +inf and hi = -inf, which no ray enters.
+/// Child i is an inner node when count[i] == 0 (then child[i] indexes the node array), a
+/// leaf of count[i] triangles starting at triangles()[child[i]] otherwise; empty slots have
+/// count 0 and child = empty_slot.
+template <int W>
+struct alignas(64) WideNode {
+    float bounds[6][W];
+    std::uint32_t child[W];
+    std::uint32_t count[W];
+
+    static constexpr std::uint32_t empty_slot = 0xFFFFFFFFu;
+    bool is_empty(int i) const { return count[i] == 0 && child[i] == empty_slot; }
+    bool is_leaf(int i) const { return count[i] != 0; }
+};
+static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
+
+class WideBvh final : public Accel {
+public:
+    /// Builds the binary tree with options.builder, then collapses it to options.width
+    /// (resolve_bvh_width: 4 or 8) children per node. Throws InvalidArgument on bad options.
+    WideBvh(std::span<const Triangle> triangles, const BuildOptions& options);
+
+    Hit intersect(const Ray& ray) const override { return intersect_fn_(*this, ray); }
+    bool occluded(const Ray& ray) const override { return occluded_fn_(*this, ray); }
+    Hit intersect_counted(const Ray& ray, TraversalCounters& counters) const override {
+        return counted_fn_(*this, ray, counters);
+    }
+    AccelStats stats() const override { return stats_; }
+
+    int width() const { return width_; }
+    SimdIsa isa() const { return isa_; }
+    /// The root is node 0 (no nodes for an empty scene). Valid for width() == W only.
+    template <int W>
+    const WideNode<W>* nodes() const {
+        return reinterpret_cast<const WideNode<W>*>(node_storage_.data());
+    }
+    std::size_t node_count() const { return node_count_; }
+    const std::vector<Triangle>& triangles() const { return triangles_; }
+    const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
+
+    using IntersectFn = Hit (*)(const WideBvh&, const Ray&);
+    using OccludedFn = bool (*)(const WideBvh&, const Ray&);
+    using CountedFn = Hit (*)(const WideBvh&, const Ray&, TraversalCounters&);
+    struct KernelSet {
+        IntersectFn intersect = nullptr;
+        OccludedFn occluded = nullptr;
+        CountedFn counted = nullptr;
+    };
+
+private:
+    struct alignas(64) Line {
+        unsigned char bytes[64];
+    };
+    std::vector<Line, AlignedAllocator<Line, 64>> node_storage_;
+    std::size_t node_count_ = 0;
+    std::vector<Triangle> triangles_;
+    std::vector<std::uint32_t> prim_ids_;
+    int width_ = 8;
+    SimdIsa isa_ = SimdIsa::scalar;
+    AccelStats stats_;
+    IntersectFn intersect_fn_ = nullptr;
+    OccludedFn occluded_fn_ = nullptr;
+    CountedFn counted_fn_ = nullptr;
+};
+
+}  // namespace boxwood

@@ -1,0 +1,23 @@
+#pragma once
+/// \file build_binary.h
+/// The binary BVH build shared by Bvh and WideBvh: drop degenerate triangles, run the builder,
+/// flatten, reorder the triangles into leaf order.
+#include <span>
+#include <vector>
+
+#include "boxwood/accel/accel.h"
+#include "boxwood/accel/bvh/bvh.h"
+
+namespace boxwood::bvh {
+
+struct BinaryBuild {
+    BvhNodeArray nodes;
+    std::vector<Triangle> triangles;      ///< in leaf order
+    std::vector<std::uint32_t> prim_ids;  ///< prim_ids[i] = primitive id of triangles[i]
+    std::uint64_t degenerate = 0;
+};
+
+/// Builds with options.builder on options.threads threads (0 = all cores).
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options);
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,94 @@
+// The wide BVH's AVX2 kernels: 4 children per SSE/AVX register (width 4) or 8 per AVX
+// register (width 8). Compiled for AVX2 through the target attribute only, so this file
+// builds and links into portable binaries; call only when the CPU has AVX2.
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define BOXWOOD_WIDE_TARGET __attribute__((target("avx2")))
+#include "wide/wide_traverse.h"
+
+namespace boxwood::bvh {
+
+namespace {
+
+/// The same IEEE operations as intersect_box(), one child per lane: (plane - org) * inv,
+/// entry = max(t_near, entry) and exit = min(t_far, exit), as max_ps(a, b) = a > b ? a : b
+/// and min_ps(a, b) = a < b ? a : b, NaN handling included.
+template <int W>
+struct Avx2NodeTest;
+
+template <>
+struct Avx2NodeTest<8> {
+    struct RayData {
+        __m256 org[3], inv_near[3], inv_far[3];
+        int near_row[3], far_row[3];
+        BOXWOOD_WIDE_TARGET explicit RayData(const WideRayBase& b) {
+            for (int a = 0; a < 3; ++a) {
+                org[a] = _mm256_set1_ps(b.box.org[a]);
+                inv_near[a] = _mm256_set1_ps(b.box.inv_dir_near[a]);
+                inv_far[a] = _mm256_set1_ps(b.box.inv_dir_far[a]);
+                near_row[a] = b.near_row[a];
+                far_row[a] = b.far_row[a];
+            }
+        }
+    };
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const RayData& r,
+                                                                          float tmin, float tmax, float* t_entry) {
+        __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
+        for (int a = 0; a < 3; ++a) {
+            const __m256 t_near =
+                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.near_row[a]]), r.org[a]), r.inv_near[a]);
+            const __m256 t_far =
+                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.far_row[a]]), r.org[a]), r.inv_far[a]);
+            t0 = _mm256_max_ps(t_near, t0);
+            t1 = _mm256_min_ps(t_far, t1);
+        }
+        t1 = _mm256_min_ps(_mm256_set1_ps(tmax), t1);
+        _mm256_store_ps(t_entry, t0);
+        return unsigned(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
+    }
+};
+
+template <>
+struct Avx2NodeTest<4> {
+    struct RayData {
+        __m128 org[3], inv_near[3], inv_far[3];
+        int near_row[3], far_row[3];
+        BOXWOOD_WIDE_TARGET explicit RayData(const WideRayBase& b) {
+            for (int a = 0; a < 3; ++a) {
+                org[a] = _mm_set1_ps(b.box.org[a]);
+                inv_near[a] = _mm_set1_ps(b.box.inv_dir_near[a]);
+                inv_far[a] = _mm_set1_ps(b.box.inv_dir_far[a]);
+                near_row[a] = b.near_row[a];
+                far_row[a] = b.far_row[a];
+            }
+        }
+    };
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<4>& node, const RayData& r,
+                                                                          float tmin, float tmax, float* t_entry) {
+        __m128 t0 = _mm_set1_ps(tmin), t1 = _mm_set1_ps(infinity);
+        for (int a = 0; a < 3; ++a) {
+            const __m128 t_near = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bounds[r.near_row[a]]), r.org[a]), r.inv_near[a]);
+            const __m128 t_far = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(node.bounds[r.far_row[a]]), r.org[a]), r.inv_far[a]);
+            t0 = _mm_max_ps(t_near, t0);
+            t1 = _mm_min_ps(t_far, t1);
+        }
+        t1 = _mm_min_ps(_mm_set1_ps(tmax), t1);
+        _mm_store_ps(t_entry, t0);
+        return unsigned(_mm_movemask_ps(_mm_cmp_ps(t0, t1, _CMP_LE_OQ)));
+    }
+};
+
+}  // namespace
+
+WideBvh::KernelSet wide_kernels_avx2(int width, TriangleTest test) {
+    return select_wide_kernels<Avx2NodeTest>(width, test);
+}
+
+}  // namespace boxwood::bvh
+
+#else  // not x86: never selected (simd_isa_supported() is false)
+#include "wide/wide_kernels.h"
+namespace boxwood::bvh {
+WideBvh::KernelSet wide_kernels_avx2(int width, TriangleTest test) { return wide_kernels_scalar(width, test); }
+}  // namespace boxwood::bvh
+#endif

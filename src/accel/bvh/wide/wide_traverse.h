@@ -1,0 +1,200 @@
+#pragma once
+/// \file wide_traverse.h
+/// The wide-BVH traversal kernel, templated on width W, the node test (scalar, AVX2, AVX-512),
+/// the triangle test, any-hit and counting. Each ISA's translation unit defines
+/// BOXWOOD_WIDE_TARGET (empty, or __attribute__((target("avx2"))) ...) before including this
+/// header, so the kernel is compiled for that ISA while the rest of the program is not; the
+/// node test type is a template argument, so no two ISAs share a symbol.
+///
+/// Exactness: every node test computes, per child, exactly the IEEE operations of
+/// intersect_box() in ray_box.h (same conservative reciprocals, same max/min order), so it
+/// visits the same boxes as the binary kernel would; leaves use the binary kernel's scalar
+/// triangle loop (ties to the lowest primitive id); a pushed child is skipped only when its
+/// entry is > the closest hit, as in the binary kernel.
+#include <cstdint>
+
+#include "boxwood/accel/bvh/wide_bvh.h"
+#include "boxwood/core/check.h"
+#include "wide/wide_kernels.h"
+#include "builders/build_tree.h"
+#include "traverse/ray_box.h"
+#include "traverse/traverse.h"
+
+#ifndef BOXWOOD_WIDE_TARGET
+#error "define BOXWOOD_WIDE_TARGET (the ISA's target attribute, or empty) before including wide_traverse.h"
+#endif
+
+namespace boxwood::bvh {
+
+/// The per-ray constants every node test starts from: RayBoxPrecomp plus, per axis, which
+/// row of WideNode::bounds holds the near and the far plane.
+struct WideRayBase {
+    RayBoxPrecomp box;
+    int near_row[3], far_row[3];
+    explicit WideRayBase(const Ray& ray) : box(ray) {
+        for (int a = 0; a < 3; ++a) {
+            near_row[a] = box.negative[a] ? a + 3 : a;
+            far_row[a] = box.negative[a] ? a : a + 3;
+        }
+    }
+};
+
+/// The reference node test: intersect_box() on each child in turn.
+template <int W>
+struct ScalarNodeTest {
+    struct RayData {
+        WideRayBase base;
+        explicit RayData(const WideRayBase& b) : base(b) {}
+    };
+    /// Bit i set when child i's box is hit within [tmin, tmax]; t_entry[i] its entry.
+    [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RayData& rd, float tmin,
+                                                      float tmax, float* t_entry) {
+        const RayBoxPrecomp& r = rd.base.box;
+        unsigned mask = 0;
+        for (int i = 0; i < W; ++i) {
+            float t0 = tmin, t1 = infinity;
+            for (int a = 0; a < 3; ++a) {
+                const float t_near = (node.bounds[rd.base.near_row[a]][i] - r.org[a]) * r.inv_dir_near[a];
+                const float t_far = (node.bounds[rd.base.far_row[a]][i] - r.org[a]) * r.inv_dir_far[a];
+                t0 = t_near > t0 ? t_near : t0;
+                t1 = t_far < t1 ? t_far : t1;
+            }
+            t1 = tmax < t1 ? tmax : t1;
+            t_entry[i] = t0;
+            mask |= unsigned(t0 <= t1) << i;
+        }
+        return mask;
+    }
+};
+
+template <int W, class NodeTest, TriangleTest Test>
+struct WideKernels {
+    struct Entry {
+        std::uint32_t ref;    ///< node index (count == 0) or first triangle of a leaf
+        std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
+        float t_entry;
+    };
+
+    template <bool AnyHit, bool Count>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
+                                                                     TraversalCounters* counters) {
+        if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
+        const WideNode<W>* nodes = bvh.template nodes<W>();
+        const Triangle* tris = bvh.triangles().data();
+        const std::uint32_t* prim_ids = bvh.prim_ids().data();
+        const WideRayBase base(ray);
+        const typename NodeTest::RayData rd(base);
+        const TriangleTester<Test> tester(ray);
+        const float tmin = ray.tmin;
+        float best_t = ray.tmax;
+        Hit hit;
+        std::uint64_t visited = 0, tested = 0;
+        bool found = false;
+
+        Entry stack[(W - 1) * max_tree_depth + W];
+        int top = 0;
+        std::uint32_t current = 0;
+        for (;;) {
+            const WideNode<W>& node = nodes[current];
+            if constexpr (Count) visited++;
+            alignas(64) float t_entry[W];
+            unsigned mask = NodeTest::test(node, rd, tmin, best_t, t_entry);
+            bool descend = false;
+            if (mask != 0) {
+                int first;
+                if ((mask & (mask - 1)) == 0) {
+                    first = __builtin_ctz(mask);
+                } else {
+                    // Several children hit: order them near to far (stable on ties), push all
+                    // but the nearest (farthest first, so the nearest pops first).
+                    int idx[W];
+                    float tv[W];
+                    int n = 0;
+                    for (unsigned m = mask; m != 0; m &= m - 1) {
+                        const int i = __builtin_ctz(m);
+                        int k = n++;
+                        if constexpr (!AnyHit) {
+                            while (k > 0 && tv[k - 1] > t_entry[i]) {
+                                tv[k] = tv[k - 1];
+                                idx[k] = idx[k - 1];
+                                --k;
+                            }
+                        }
+                        tv[k] = t_entry[i];
+                        idx[k] = i;
+                    }
+                    for (int k = n - 1; k > 0; --k) {
+                        const int i = idx[k];
+                        stack[top++] = Entry{node.child[i], node.count[i], tv[k]};
+                    }
+                    BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
+                    first = idx[0];
+                }
+                if (node.count[first] == 0) {
+                    current = node.child[first];
+                    descend = true;
+                } else {
+                    if constexpr (Count) tested += node.count[first];
+                    if (intersect_triangles<Test, AnyHit>(tris, prim_ids, node.child[first], node.count[first], ray,
+                                                          tester, best_t, hit)) {
+                        found = true;
+                        break;
+                    }
+                }
+            }
+            if (descend) continue;
+            // Pop, skipping entries that start beyond the closest hit found since their push;
+            // leaves popped here are tested in place.
+            bool next = false;
+            while (top > 0) {
+                const Entry e = stack[--top];
+                if (e.t_entry > best_t) continue;
+                if (e.count == 0) {
+                    current = e.ref;
+                    next = true;
+                    break;
+                }
+                if constexpr (Count) tested += e.count;
+                if (intersect_triangles<Test, AnyHit>(tris, prim_ids, e.ref, e.count, ray, tester, best_t, hit)) {
+                    found = true;
+                    break;
+                }
+            }
+            if (found || !next) break;
+        }
+        hit_out = hit;
+        if constexpr (Count) {
+            counters->nodes_visited += visited;
+            counters->triangles_tested += tested;
+        }
+        return found;
+    }
+
+    BOXWOOD_WIDE_TARGET static Hit intersect(const WideBvh& b, const Ray& ray) {
+        Hit h;
+        run<false, false>(b, ray, h, nullptr);
+        return h;
+    }
+    BOXWOOD_WIDE_TARGET static bool occluded(const WideBvh& b, const Ray& ray) {
+        Hit h;
+        return run<true, false>(b, ray, h, nullptr);
+    }
+    BOXWOOD_WIDE_TARGET static Hit counted(const WideBvh& b, const Ray& ray, TraversalCounters& c) {
+        Hit h;
+        run<false, true>(b, ray, h, &c);
+        return h;
+    }
+    static WideBvh::KernelSet set() { return {&intersect, &occluded, &counted}; }
+};
+
+/// The kernels of one node test for width 4 or 8 and either triangle test.
+template <template <int> class NodeTest>
+WideBvh::KernelSet select_wide_kernels(int width, TriangleTest test) {
+    if (width == 4)
+        return test == TriangleTest::watertight ? WideKernels<4, NodeTest<4>, TriangleTest::watertight>::set()
+                                                : WideKernels<4, NodeTest<4>, TriangleTest::moller_trumbore>::set();
+    return test == TriangleTest::watertight ? WideKernels<8, NodeTest<8>, TriangleTest::watertight>::set()
+                                            : WideKernels<8, NodeTest<8>, TriangleTest::moller_trumbore>::set();
+}
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,197 @@
+// The wide BVH (width 4 and 8) with every node-test ISA this CPU has (scalar, avx2, avx512),
+// closest hit, counted hit and any hit, against brute force ray by ray on every accel case;
+// plus the collapse's structure: the same leaves as the binary tree, boxes that contain their
+// subtrees, full nodes, stats equal to a recount.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <tuple>
+
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
+#include "boxwood/core/error.h"
+#include "accel_cases.h"
+
+namespace boxwood {
+namespace {
+
+const std::vector<test::AccelCase>& cases() { return test::accel_cases(); }
+
+template <int W>
+BBox child_box(const WideNode<W>& n, int i) {
+    return {{n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]}, {n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]}};
+}
+
+/// Checks the wide tree against the binary tree built with the same options.
+template <int W>
+void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
+    ASSERT_EQ(wide.width(), W);
+    // Same triangles in the same leaf order.
+    ASSERT_EQ(wide.prim_ids(), binary.prim_ids());
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> bin_leaves, wide_leaves;
+    for (std::size_t i = 0; i < binary.nodes().size(); ++i) {
+        const BvhNode& n = binary.nodes()[i];
+        if (n.is_leaf()) bin_leaves.push_back({n.index, n.count()});
+    }
+    const AccelStats st = wide.stats();
+    if (binary.nodes().empty()) {
+        EXPECT_EQ(wide.node_count(), 0u);
+        EXPECT_EQ(st.nodes, 0u);
+        return;
+    }
+    ASSERT_GT(wide.node_count(), 0u);
+    const WideNode<W>* nodes = wide.nodes<W>();
+    std::uint64_t inner = 0, leaves = 0, depth_max = 0;
+    std::vector<int> seen(wide.node_count(), 0);
+    // (node, depth)
+    std::function<void(std::uint32_t, std::uint64_t)> visit = [&](std::uint32_t ni, std::uint64_t depth) {
+        ASSERT_LT(ni, wide.node_count());
+        seen[ni]++;
+        inner++;
+        depth_max = std::max(depth_max, depth);
+        const WideNode<W>& n = nodes[ni];
+        int used = 0, inner_kids = 0;
+        bool empty_seen = false;
+        for (int i = 0; i < W; ++i) {
+            if (n.is_empty(i)) {
+                empty_seen = true;
+                EXPECT_TRUE(child_box(n, i).is_empty());
+                continue;
+            }
+            EXPECT_FALSE(empty_seen) << "empty slots must come last";
+            used++;
+            const BBox box = child_box(n, i);
+            if (n.is_leaf(i)) {
+                leaves++;
+                depth_max = std::max(depth_max, depth + 1);
+                wide_leaves.push_back({n.child[i], n.count[i]});
+                ASSERT_LE(std::uint64_t(n.child[i]) + n.count[i], wide.triangles().size());
+                for (std::uint32_t t = n.child[i]; t < n.child[i] + n.count[i]; ++t)
+                    EXPECT_TRUE(box.contains(wide.triangles()[t].bounds()));
+            } else {
+                inner_kids++;
+                ASSERT_LT(n.child[i], wide.node_count());
+                const WideNode<W>& c = nodes[n.child[i]];
+                for (int j = 0; j < W; ++j) {
+                    if (!c.is_empty(j)) EXPECT_TRUE(box.contains(child_box(c, j)));
+                }
+                visit(n.child[i], depth + 1);
+            }
+        }
+        // The collapse fills a node up to W children unless only leaves are left.
+        if (used < W) {
+            EXPECT_EQ(inner_kids, 0) << "node " << ni << " has " << used << " children";
+        }
+        if (ni != 0 || !binary.nodes()[0].is_leaf()) {
+            EXPECT_GE(used, 2);
+        }
+    };
+    visit(0, 0);
+    for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "node " << i;
+    std::sort(bin_leaves.begin(), bin_leaves.end());
+    std::sort(wide_leaves.begin(), wide_leaves.end());
+    EXPECT_EQ(wide_leaves, bin_leaves);
+    EXPECT_EQ(st.nodes, inner + leaves);
+    EXPECT_EQ(st.leaves, leaves);
+    EXPECT_EQ(st.max_depth, depth_max);
+    EXPECT_EQ(st.width, W);
+    EXPECT_EQ(st.bytes, wide.node_count() * sizeof(WideNode<W>) + wide.triangles().size() * sizeof(Triangle) +
+                            wide.prim_ids().size() * 4);
+    // Fewer inner nodes than the binary tree (a wide node replaces up to W - 1 binary ones).
+    EXPECT_LE(inner, std::max<std::uint64_t>(1, binary.stats().nodes - binary.stats().leaves));
+    // A root leaf gets a wide root above it (one node more); otherwise the wide tree's SAH
+    // cost is the binary one's minus the inner nodes it folded away.
+    if (!binary.nodes()[0].is_leaf()) {
+        EXPECT_LE(st.sah_cost, binary.stats().sah_cost + 1e-9);
+    }
+}
+
+using Config = std::tuple<int, SimdIsa>;
+class WideBvhVsBrute : public ::testing::TestWithParam<Config> {};
+
+TEST_P(WideBvhVsBrute, AgreesRayByRay) {
+    auto [width, isa] = GetParam();
+    if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
+    for (const char* builder : {"binned-sah", "median-alternate"}) {
+        for (int leaf_size : {1, 4}) {
+            BuildOptions options;
+            options.builder = builder;
+            options.width = width;
+            options.isa = isa;
+            options.leaf_size = leaf_size;
+            BuildOptions binary_options = options;
+            binary_options.width = 2;
+            for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+                SCOPED_TRACE(cases()[ci].name + " " + builder + " leaf_size " + std::to_string(leaf_size));
+                const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
+                const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+                ASSERT_NE(wide, nullptr);
+                EXPECT_EQ(wide->isa(), isa);
+                EXPECT_EQ(accel->stats().isa, to_string(isa));
+                const Bvh binary(cases()[ci].triangles, binary_options);
+                if (width == 4) {
+                    check_wide_tree<4>(*wide, binary);
+                } else {
+                    check_wide_tree<8>(*wide, binary);
+                }
+                test::check_against_brute(*accel, ci, options.triangle_test);
+            }
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryIsa, WideBvhVsBrute,
+                         ::testing::Combine(::testing::Values(4, 8),
+                                            ::testing::Values(SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512)),
+                         [](const auto& info) {
+                             return "w" + std::to_string(std::get<0>(info.param)) + "_" +
+                                    to_string(std::get<1>(info.param));
+                         });
+
+TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
+    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+        if (!simd_isa_supported(isa)) continue;
+        for (int width : {4, 8}) {
+            BuildOptions options;
+            options.width = width;
+            options.isa = isa;
+            options.triangle_test = TriangleTest::moller_trumbore;
+            for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+                if (cases()[ci].all_must_hit) continue;  // Moller-Trumbore is not watertight
+                SCOPED_TRACE(cases()[ci].name + " w" + std::to_string(width) + " " + to_string(isa));
+                const auto accel = build_accel(cases()[ci].triangles, options);
+                test::check_against_brute(*accel, ci, options.triangle_test);
+            }
+        }
+    }
+}
+
+TEST(WideBvhOptions, DefaultIsWideWithTheFastestIsa) {
+    const auto accel = build_accel(cases()[0].triangles, BuildOptions{});
+    EXPECT_EQ(accel->stats().width, 8);
+    EXPECT_EQ(accel->stats().isa, to_string(resolve_simd_isa(SimdIsa::auto_)));
+    BuildOptions recursive;
+    recursive.kernel = TraversalKernel::recursive;  // auto width: the binary BVH
+    EXPECT_EQ(resolve_bvh_width(recursive), 2);
+    EXPECT_EQ(build_accel(cases()[0].triangles, recursive)->stats().width, 2);
+}
+
+TEST(WideBvhOptions, BadCombinationsAreRejected) {
+    BuildOptions o;
+    o.width = 3;
+    EXPECT_THROW(o.validate(), InvalidArgument);
+    o.width = 8;
+    o.kernel = TraversalKernel::recursive;
+    EXPECT_THROW(o.validate(), InvalidArgument);
+    o.kernel = TraversalKernel::iterative;
+    o.order = TraversalOrder::split_axis_sign;
+    EXPECT_THROW(o.validate(), InvalidArgument);
+    EXPECT_THROW(parse_simd_isa("sse9"), InvalidArgument);
+    EXPECT_EQ(parse_simd_isa("avx2"), SimdIsa::avx2);
+    EXPECT_EQ(resolve_simd_isa(SimdIsa::scalar), SimdIsa::scalar);
+}
+
+}  // namespace
+}  // namespace boxwood
