@@ -66,16 +66,40 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
             if (n.is_leaf(i)) {
                 leaves++;
                 depth_max = std::max(depth_max, depth + 1);
-                wide_leaves.push_back({n.child[i], n.count[i]});
-                ASSERT_LE(std::uint64_t(n.child[i]) + n.count[i], wide.triangles().size());
-                for (std::uint32_t t = n.child[i]; t < n.child[i] + n.count[i]; ++t)
+                std::uint32_t first = n.child[i];
+                if (wide.block_leaves()) {  // the leaf's blocks hold its triangles in order, then padding
+                    const std::uint32_t nblocks = (n.count[i] + 3) / 4;
+                    ASSERT_LE(std::uint64_t(n.child[i]) + nblocks, wide.block_count());
+                    const TriBlock4* blocks = wide.blocks() + n.child[i];
+                    first = blocks[0].tri[0];
+                    for (std::uint32_t k = 0; k < nblocks * 4; ++k) {
+                        const TriBlock4& b = blocks[k / 4];
+                        const int lane = int(k % 4);
+                        if (k >= n.count[i]) {
+                            EXPECT_EQ(b.prim[lane], invalid_prim);
+                            continue;
+                        }
+                        ASSERT_EQ(b.tri[lane], first + k);
+                        ASSERT_LT(b.tri[lane], wide.triangles().size());
+                        EXPECT_EQ(b.prim[lane], wide.prim_ids()[first + k]);
+                        const Triangle& t = wide.triangles()[first + k];
+                        EXPECT_EQ(b.p[0][lane], t.p0.x);
+                        EXPECT_EQ(b.p[4][lane], t.p1.y);
+                        EXPECT_EQ(b.p[8][lane], t.p2.z);
+                    }
+                }
+                wide_leaves.push_back({first, n.count[i]});
+                ASSERT_LE(std::uint64_t(first) + n.count[i], wide.triangles().size());
+                for (std::uint32_t t = first; t < first + n.count[i]; ++t)
                     EXPECT_TRUE(box.contains(wide.triangles()[t].bounds()));
             } else {
                 inner_kids++;
                 ASSERT_LT(n.child[i], wide.node_count());
                 const WideNode<W>& c = nodes[n.child[i]];
                 for (int j = 0; j < W; ++j) {
-                    if (!c.is_empty(j)) EXPECT_TRUE(box.contains(child_box(c, j)));
+                    if (!c.is_empty(j)) {
+                        EXPECT_TRUE(box.contains(child_box(c, j)));
+                    }
                 }
                 visit(n.child[i], depth + 1);
             }
@@ -97,8 +121,9 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     EXPECT_EQ(st.leaves, leaves);
     EXPECT_EQ(st.max_depth, depth_max);
     EXPECT_EQ(st.width, W);
+    EXPECT_EQ(wide.block_leaves(), wide.isa() != SimdIsa::scalar);
     EXPECT_EQ(st.bytes, wide.node_count() * sizeof(WideNode<W>) + wide.triangles().size() * sizeof(Triangle) +
-                            wide.prim_ids().size() * 4);
+                            wide.prim_ids().size() * 4 + wide.block_count() * sizeof(TriBlock4));
     // Fewer inner nodes than the binary tree (a wide node replaces up to W - 1 binary ones).
     EXPECT_LE(inner, std::max<std::uint64_t>(1, binary.stats().nodes - binary.stats().leaves));
     // A root leaf gets a wide root above it (one node more); otherwise the wide tree's SAH

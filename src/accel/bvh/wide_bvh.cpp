@@ -24,13 +24,17 @@ BBox box_of(const BvhNode& n) { return {{n.lo[0], n.lo[1], n.lo[2]}, {n.hi[0], n
 template <int W>
 class Collapser {
 public:
-    Collapser(const BvhNodeArray& bin, std::vector<WideNode<W>>& out) : bin_(bin), out_(out) {}
+    /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order).
+    Collapser(const BvhNodeArray& bin, std::vector<WideNode<W>>& out,
+              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks, const std::vector<Triangle>& tris,
+              const std::vector<std::uint32_t>& prims)
+        : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims) {}
 
     void run() {
         if (bin_.empty()) return;
         if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
             const std::uint32_t root = new_node();
-            set_child(root, 0, 0, bin_[0].index, bin_[0].count());
+            set_child(root, 0, 0, leaf_ref(bin_[0]), bin_[0].count());
             return;
         }
         emit(0);
@@ -85,7 +89,7 @@ private:
         for (int k = 0; k < n; ++k) {
             const BvhNode& b = bin_[kids[k]];
             if (b.is_leaf()) {
-                set_child(me, k, kids[k], b.index, b.count());
+                set_child(me, k, kids[k], leaf_ref(b), b.count());
             } else {
                 const std::uint32_t child = emit(kids[k]);  // may reallocate out_: index, not reference
                 set_child(me, k, kids[k], child, 0);
@@ -94,8 +98,35 @@ private:
         return me;
     }
 
+    /// The leaf's first triangle, or (with blocks) its first block, made here.
+    std::uint32_t leaf_ref(const BvhNode& leaf) {
+        if (!blocks_) return leaf.index;
+        const auto first_block = std::uint32_t(blocks_->size());
+        for (std::uint32_t base = 0; base < leaf.count(); base += 4) {
+            TriBlock4 b{};
+            for (int lane = 0; lane < 4; ++lane) {
+                const std::uint32_t i = base + std::uint32_t(lane);
+                if (i < leaf.count()) {
+                    const Triangle& t = tris_[leaf.index + i];
+                    const Vec3* v[3] = {&t.p0, &t.p1, &t.p2};
+                    for (int k = 0; k < 3; ++k)
+                        for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = (*v[k])[a];
+                    b.tri[lane] = leaf.index + i;
+                    b.prim[lane] = prims_[leaf.index + i];
+                } else {
+                    b.tri[lane] = b.prim[lane] = invalid_prim;
+                }
+            }
+            blocks_->push_back(b);
+        }
+        return first_block;
+    }
+
     const BvhNodeArray& bin_;
     std::vector<WideNode<W>>& out_;
+    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks_;
+    const std::vector<Triangle>& tris_;
+    const std::vector<std::uint32_t>& prims_;
 };
 
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
@@ -161,13 +192,15 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         if (!wide.empty()) std::memcpy(node_storage_.data(), wide.data(), wide.size() * sizeof(Node));
         wide_tree_stats(wide, stats_);
     };
+    block_leaves_ = isa_ != SimdIsa::scalar;
+    auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     if (width_ == 4) {
         std::vector<WideNode<4>> wide;
-        Collapser<4>(built.nodes, wide).run();
+        Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
         store(wide);
     } else {
         std::vector<WideNode<8>> wide;
-        Collapser<8>(built.nodes, wide).run();
+        Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
         store(wide);
     }
     built.nodes = {};
@@ -181,7 +214,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     stats_.width = width_;
     stats_.isa = to_string(isa_);
     stats_.bytes = node_storage_.size() * sizeof(Line) + triangles_.size() * sizeof(Triangle) +
-                   prim_ids_.size() * sizeof(std::uint32_t);
+                   prim_ids_.size() * sizeof(std::uint32_t) + blocks_.size() * sizeof(TriBlock4);
 
     KernelSet k;
     switch (isa_) {

@@ -14,7 +14,8 @@ namespace boxwood {
 /// One wide node of W children. bounds[k][i] is child i's lo x, y, z (k = 0, 1, 2) and hi
 /// x, y, z (k = 3, 4, 5); an empty slot has lo = +inf and hi = -inf, which no ray enters.
 /// Child i is an inner node when count[i] == 0 (then child[i] indexes the node array), a
-/// leaf of count[i] triangles starting at triangles()[child[i]] otherwise; empty slots have
+/// leaf of count[i] triangles otherwise: starting at triangles()[child[i]] (scalar ISA), or
+/// at blocks()[child[i]] (SIMD ISAs, which test triangles four at a time); empty slots have
 /// count 0 and child = empty_slot.
 template <int W>
 struct alignas(64) WideNode {
@@ -27,6 +28,17 @@ struct alignas(64) WideNode {
     bool is_leaf(int i) const { return count[i] != 0; }
 };
 static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
+
+/// Four triangles of one leaf in structure-of-arrays form for the SIMD triangle test:
+/// p[3 * v + axis][lane] is vertex v's coordinate; tri[lane] is the triangle's index in
+/// triangles() (leaf order), prim[lane] its primitive id. A leaf of n triangles owns
+/// ceil(n / 4) consecutive blocks; lanes past n repeat nothing (tri = prim = invalid_prim).
+struct alignas(16) TriBlock4 {
+    float p[9][4];
+    std::uint32_t tri[4];
+    std::uint32_t prim[4];
+};
+static_assert(sizeof(TriBlock4) == 176);
 
 class WideBvh final : public Accel {
 public:
@@ -51,6 +63,10 @@ public:
     std::size_t node_count() const { return node_count_; }
     const std::vector<Triangle>& triangles() const { return triangles_; }
     const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
+    /// True when leaves reference blocks() (the SIMD ISAs) rather than triangles().
+    bool block_leaves() const { return block_leaves_; }
+    const TriBlock4* blocks() const { return blocks_.data(); }
+    std::size_t block_count() const { return blocks_.size(); }
 
     using IntersectFn = Hit (*)(const WideBvh&, const Ray&);
     using OccludedFn = bool (*)(const WideBvh&, const Ray&);
@@ -69,6 +85,8 @@ private:
     std::size_t node_count_ = 0;
     std::vector<Triangle> triangles_;
     std::vector<std::uint32_t> prim_ids_;
+    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>> blocks_;
+    bool block_leaves_ = false;
     int width_ = 8;
     SimdIsa isa_ = SimdIsa::scalar;
     AccelStats stats_;

@@ -5,6 +5,7 @@
 #include <immintrin.h>
 #define BOXWOOD_WIDE_TARGET __attribute__((target("avx2,avx512f,avx512vl")))
 #include "wide/wide_traverse.h"
+#include "wide/leaf_simd4.h"
 
 namespace boxwood::bvh {
 
@@ -18,10 +19,18 @@ struct Avx512NodeTest;
 
 template <>
 struct Avx512NodeTest<8> {
+    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf_watertight(
+        const TriBlock4* blocks, std::uint32_t count, const Ray& ray, const WatertightRay& w, const auto& rd,
+        const Triangle* tris, float& best_t, Hit& hit) {
+        return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
+    }
     struct RayData {
         __m256 org[3], inv_near[3], inv_far[3];
         int near_row[3], far_row[3];
-        BOXWOOD_WIDE_TARGET explicit RayData(const WideRayBase& b) {
+        WatertightRay4 tri;
+        BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray) : tri(ray, WatertightRay(ray)) {
             for (int a = 0; a < 3; ++a) {
                 org[a] = _mm256_set1_ps(b.box.org[a]);
                 inv_near[a] = _mm256_set1_ps(b.box.inv_dir_near[a]);
@@ -50,10 +59,18 @@ struct Avx512NodeTest<8> {
 
 template <>
 struct Avx512NodeTest<4> {
+    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf_watertight(
+        const TriBlock4* blocks, std::uint32_t count, const Ray& ray, const WatertightRay& w, const auto& rd,
+        const Triangle* tris, float& best_t, Hit& hit) {
+        return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
+    }
     struct RayData {
         __m128 org[3], inv_near[3], inv_far[3];
         int near_row[3], far_row[3];
-        BOXWOOD_WIDE_TARGET explicit RayData(const WideRayBase& b) {
+        WatertightRay4 tri;
+        BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray) : tri(ray, WatertightRay(ray)) {
             for (int a = 0; a < 3; ++a) {
                 org[a] = _mm_set1_ps(b.box.org[a]);
                 inv_near[a] = _mm_set1_ps(b.box.inv_dir_near[a]);

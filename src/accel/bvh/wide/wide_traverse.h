@@ -42,9 +42,10 @@ struct WideRayBase {
 /// The reference node test: intersect_box() on each child in turn.
 template <int W>
 struct ScalarNodeTest {
+    static constexpr bool block_leaves = false;  ///< leaves reference triangles(), tested one by one
     struct RayData {
         WideRayBase base;
-        explicit RayData(const WideRayBase& b) : base(b) {}
+        RayData(const WideRayBase& b, const Ray&) : base(b) {}
     };
     /// Bit i set when child i's box is hit within [tmin, tmax]; t_entry[i] its entry.
     [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RayData& rd, float tmin,
@@ -75,15 +76,34 @@ struct WideKernels {
         float t_entry;
     };
 
+    /// A leaf's `count` triangles at `ref` (a triangle index, or a block index with
+    /// NodeTest::block_leaves): the SIMD watertight test on blocks where the node test has
+    /// one, else the scalar loop of the binary kernel.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
+        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, const Ray& ray,
+        const typename NodeTest::RayData& rd, const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
+        const Triangle* tris = bvh.triangles().data();
+        const std::uint32_t* prim_ids = bvh.prim_ids().data();
+        if constexpr (NodeTest::block_leaves) {
+            const TriBlock4* blocks = bvh.blocks() + ref;
+            if constexpr (Test == TriangleTest::watertight)
+                return NodeTest::template leaf_watertight<AnyHit>(blocks, count, ray, tester.w, rd, tris, best_t, hit);
+            else  // a leaf's triangles are consecutive in triangles(): the scalar loop from the first
+                return intersect_triangles<Test, AnyHit>(tris, prim_ids, blocks[0].tri[0], count, ray, tester, best_t,
+                                                         hit);
+        } else {
+            return intersect_triangles<Test, AnyHit>(tris, prim_ids, ref, count, ray, tester, best_t, hit);
+        }
+    }
+
     template <bool AnyHit, bool Count>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
         if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
         const WideNode<W>* nodes = bvh.template nodes<W>();
-        const Triangle* tris = bvh.triangles().data();
-        const std::uint32_t* prim_ids = bvh.prim_ids().data();
         const WideRayBase base(ray);
-        const typename NodeTest::RayData rd(base);
+        const typename NodeTest::RayData rd(base, ray);
         const TriangleTester<Test> tester(ray);
         const float tmin = ray.tmin;
         float best_t = ray.tmax;
@@ -135,8 +155,7 @@ struct WideKernels {
                     descend = true;
                 } else {
                     if constexpr (Count) tested += node.count[first];
-                    if (intersect_triangles<Test, AnyHit>(tris, prim_ids, node.child[first], node.count[first], ray,
-                                                          tester, best_t, hit)) {
+                    if (test_leaf<AnyHit>(bvh, node.child[first], node.count[first], ray, rd, tester, best_t, hit)) {
                         found = true;
                         break;
                     }
@@ -155,7 +174,7 @@ struct WideKernels {
                     break;
                 }
                 if constexpr (Count) tested += e.count;
-                if (intersect_triangles<Test, AnyHit>(tris, prim_ids, e.ref, e.count, ray, tester, best_t, hit)) {
+                if (test_leaf<AnyHit>(bvh, e.ref, e.count, ray, rd, tester, best_t, hit)) {
                     found = true;
                     break;
                 }
