@@ -76,8 +76,9 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--accel", args.accel, "Accelerators: brute, bvh, a comma list, or all")->capture_default_str();
     cmd->add_option("--builder", args.builder, "BVH builders: a name, a comma list, or all")->capture_default_str();
     cmd->add_option("--variants", args.variants,
-                    "Extra rows besides each builder's fast kernel (the recursive kernel and each other "
-                    "child order): all (every builder), default-builder (binned-sah only), none")
+                    "Extra rows besides each builder's fast kernel (the binary BVH's iterative and recursive "
+                    "kernels, each other child order, every other wide width x ISA): all (every builder), "
+                    "default-builder (binned-sah only), none")
         ->capture_default_str();
     cmd->add_option("--vs", args.vs, "Also benchmark another system: embree");
     cmd->add_option("--threads", args.threads,

@@ -97,9 +97,9 @@ std::vector<BuildOptions> boxwood_rows(const BenchConfig& cfg) {
             o.kernel = TraversalKernel::iterative;
             o.order = TraversalOrder::distance;
             rows.push_back(o);  // the fast kernel (width and ISA as asked, auto by default)
+            const bool default_builder = has_default ? builder == "binned-sah" : builder == cfg.builders.front();
             const bool variants = cfg.variants == Variants::all ||
-                                  (cfg.variants == Variants::default_builder &&
-                                   (has_default ? builder == "binned-sah" : builder == cfg.builders.front()));
+                                  (cfg.variants == Variants::default_builder && default_builder);
             if (!variants) continue;
             const int fast_width = resolve_bvh_width(o);
             const SimdIsa fast_isa = resolve_simd_isa(o.isa);
@@ -115,7 +115,8 @@ std::vector<BuildOptions> boxwood_rows(const BenchConfig& cfg) {
                 p.order = order;
                 rows.push_back(p);  // each other order policy
             }
-            for (int width : {4, 8}) {  // every other wide width x ISA this CPU runs
+            if (!default_builder) continue;
+            for (int width : {4, 8}) {  // every other wide width x ISA this CPU runs (default builder only)
                 for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
                     if (!simd_isa_supported(isa) || (width == fast_width && isa == fast_isa)) continue;
                     BuildOptions w = o;

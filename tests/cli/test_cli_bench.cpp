@@ -3,6 +3,7 @@
 // synthetic build-only runs and bad usage. Small images and --reps 1 keep it to seconds.
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <set>
 #include <string>
 
@@ -41,7 +42,9 @@ void expect_row(const nlohmann::json& row, const std::set<std::string>& workload
     EXPECT_EQ(row["status"], "ok");
     ASSERT_TRUE(row.contains("mrays_per_s") && row["mrays_per_s"].is_object());
     const std::string kernel = row["kernel"];
-    EXPECT_TRUE(kernel == "single" || kernel == "recursive" || kernel == "packet16") << kernel;
+    EXPECT_TRUE(kernel == "single" || kernel == "recursive" || kernel == "packet16" || kernel == "bvh2" ||
+                std::regex_match(kernel, std::regex("wide(4|8)-(scalar|avx2|avx512)")))
+        << kernel;
     for (const auto& [name, value] : row["mrays_per_s"].items()) {
         EXPECT_TRUE(workloads.count(name)) << name;
         ASSERT_TRUE(value.is_number()) << name;

@@ -40,7 +40,10 @@ TEST(CliStats, BuiltInSceneJson) {
     EXPECT_LT(j.at("triangles").get<int>(), 25000);
     EXPECT_EQ(j.at("degenerate"), 0);
     EXPECT_GT(j.at("nodes").get<int>(), 1);
-    EXPECT_EQ(j.at("nodes").get<int>(), 2 * j.at("leaves").get<int>() - 1);  // a binary tree
+    EXPECT_EQ(j.at("width"), 8);  // the default: the wide BVH (inner nodes + leaves)
+    EXPECT_GT(j.at("nodes").get<int>(), j.at("leaves").get<int>());
+    const nlohmann::json binary = stats_json("--bvh-width 2");
+    EXPECT_EQ(binary.at("nodes").get<int>(), 2 * binary.at("leaves").get<int>() - 1);  // a binary tree
     EXPECT_GT(j.at("sah_cost").get<double>(), 0.0);
     EXPECT_GT(j.at("bytes").get<double>(), 0.0);
 }

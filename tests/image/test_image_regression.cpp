@@ -224,7 +224,9 @@ TEST(ImageRegressionGenerator, DISABLED_WriteReferences) {
     BuildOptions brute;
     brute.accel = "brute";
     const RenderScene brute_scene = build_scene(brute);
-    const RenderScene bvh_scene = build_scene(BuildOptions{});
+    BuildOptions binary;  // the heatmap counts binary-tree nodes (the reference twin)
+    binary.width = 2;
+    const RenderScene bvh_scene = build_scene(binary);
     write_pfm(dir / "normals.pfm", render_one(brute_scene, IntegratorKind::normals), 3);
     write_pfm(dir / "depth.pfm", render_one(brute_scene, IntegratorKind::depth), 1);
     write_pfm(dir / "heatmap.pfm", render_one(bvh_scene, IntegratorKind::heatmap), 3);
@@ -281,8 +283,10 @@ INSTANTIATE_TEST_SUITE_P(AllStructures, ImageRegressionAccel,
                              return name;
                          });
 
-TEST(ImageRegression, HeatmapOfTheDefaultBvhMatchesTheReference) {
-    const RenderScene scene = build_scene(BuildOptions{});
+TEST(ImageRegression, HeatmapOfTheBinaryBvhMatchesTheReference) {
+    BuildOptions binary;  // node counts depend on the tree: the reference is the binary BVH's
+    binary.width = 2;
+    const RenderScene scene = build_scene(binary);
     EXPECT_TRUE(matches_reference(render_one(scene, IntegratorKind::heatmap), "heatmap", heatmap_tolerance));
 }
 
