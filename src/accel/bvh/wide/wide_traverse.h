@@ -12,6 +12,7 @@
 /// triangle loop (ties to the lowest primitive id); a pushed child is skipped only when its
 /// entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
+#include <utility>
 
 #include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/check.h"
@@ -124,6 +125,14 @@ struct WideKernels {
                 int first;
                 if ((mask & (mask - 1)) == 0) {
                     first = __builtin_ctz(mask);
+                } else if (__builtin_popcount(mask) == 2) {
+                    // The common case of two: push the farther (the later child on ties).
+                    int near = __builtin_ctz(mask), far = __builtin_ctz(mask & (mask - 1));
+                    if constexpr (!AnyHit) {
+                        if (t_entry[far] < t_entry[near]) std::swap(near, far);
+                    }
+                    stack[top++] = Entry{node.child[far], node.count[far], t_entry[far]};
+                    first = near;
                 } else {
                     // Several children hit: order them near to far (stable on ties), push all
                     // but the nearest (farthest first, so the nearest pops first).
