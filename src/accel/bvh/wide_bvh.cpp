@@ -32,6 +32,8 @@ public:
 
     void run() {
         if (bin_.empty()) return;
+        out_.reserve(bin_.size() / (W - 1) + 1);  // a wide node stands for up to W - 1 binary inner nodes
+        if (blocks_) blocks_->reserve(tris_.size() / 2 + 1);
         if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
             const std::uint32_t root = new_node();
             set_child(root, 0, 0, leaf_ref(bin_[0]), bin_[0].count());
