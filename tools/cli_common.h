@@ -33,11 +33,13 @@ struct AccelArgs {
     int max_references = 32;
     int octree_leaf_size = 8;
     int octree_max_depth = 24;
+    int bvh_width = 0;
+    std::string isa = "auto";
 };
 
 /// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
-/// --sah-traversal-cost, --sah-intersection-cost, --threads and the kD-tree's --kd-max-depth,
-/// --kd-max-refs and --kd-empty-bonus to `app`.
+/// --sah-traversal-cost, --sah-intersection-cost, --threads, --bvh-width, --isa, the kD-tree's
+/// --kd-max-depth, --kd-max-refs and --kd-empty-bonus, and the grid/octree options to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);
 
 /// Adds the grid and octree options (--grid-lambda, --grid-max-resolution, --max-references,

@@ -79,8 +79,9 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         ->capture_default_str();
     cmd->add_option("--builder", args.builder, "BVH builders: a name, a comma list, or all")->capture_default_str();
     cmd->add_option("--variants", args.variants,
-                    "Extra rows besides each builder's fast kernel (the recursive kernel and each other "
-                    "child order): all (every builder), default-builder (binned-sah only), none")
+                    "Extra rows besides each builder's fast kernel (the binary BVH's iterative and recursive "
+                    "kernels, each other child order, every other wide width x ISA): all (every builder), "
+                    "default-builder (binned-sah only), none")
         ->capture_default_str();
     cmd->add_option("--vs", args.vs, "Also benchmark another system: embree");
     cmd->add_option("--threads", args.threads,
@@ -121,6 +122,12 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
         ->capture_default_str();
     add_space_options(*cmd, args.accel_args);
     add_limit_options(*cmd, args.limits);
+    cmd->add_option("--bvh-width", args.accel_args.bvh_width,
+                    "Width of the fast BVH row: 0 = auto (8), 2, 4, 8 (variant rows cover the others)")
+        ->capture_default_str();
+    cmd->add_option("--isa", args.accel_args.isa,
+                    "ISA of the fast wide-BVH row: auto, scalar, avx2, avx512 (the CPU must have it)")
+        ->capture_default_str();
     cmd->add_flag("--json", args.json, "Print one JSON object on stdout and nothing else");
     cmd->add_flag("-q,--quiet", args.quiet, "No progress lines on stderr (errors are still reported)");
     return cmd;

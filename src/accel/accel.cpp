@@ -10,6 +10,7 @@
 #include "boxwood/accel/kdtree/kdtree.h"
 #include "boxwood/accel/grid/grid.h"
 #include "boxwood/accel/octree/octree.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
@@ -80,6 +81,52 @@ std::string to_string(TraversalKernel kernel) {
     return kernel == TraversalKernel::iterative ? "iterative" : "recursive";
 }
 
+SimdIsa parse_simd_isa(const std::string& name) {
+    if (name == "auto") return SimdIsa::auto_;
+    if (name == "scalar") return SimdIsa::scalar;
+    if (name == "avx2") return SimdIsa::avx2;
+    if (name == "avx512") return SimdIsa::avx512;
+    throw InvalidArgument("unknown ISA '" + name + "' (expected auto, scalar, avx2 or avx512)");
+}
+
+std::string to_string(SimdIsa isa) {
+    switch (isa) {
+        case SimdIsa::auto_: return "auto";
+        case SimdIsa::scalar: return "scalar";
+        case SimdIsa::avx2: return "avx2";
+        case SimdIsa::avx512: return "avx512";
+    }
+    return "?";
+}
+
+bool simd_isa_supported(SimdIsa isa) {
+    switch (isa) {
+        case SimdIsa::auto_:
+        case SimdIsa::scalar: return true;
+#if defined(__x86_64__) || defined(__i386__)
+        case SimdIsa::avx2: return __builtin_cpu_supports("avx2");
+        case SimdIsa::avx512: return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+        case SimdIsa::avx2:
+        case SimdIsa::avx512: return false;
+#endif
+    }
+    return false;
+}
+
+SimdIsa resolve_simd_isa(SimdIsa isa) {
+    if (isa != SimdIsa::auto_) return isa;
+    if (simd_isa_supported(SimdIsa::avx512)) return SimdIsa::avx512;
+    if (simd_isa_supported(SimdIsa::avx2)) return SimdIsa::avx2;
+    return SimdIsa::scalar;
+}
+
+int resolve_bvh_width(const BuildOptions& options) {
+    if (options.width != 0) return options.width;
+    const bool binary_only = options.kernel != TraversalKernel::iterative || options.order != TraversalOrder::distance;
+    return binary_only ? 2 : 8;
+}
+
 void BuildOptions::validate() const {
     if (!contains_name(accel_names(), accel))
         throw InvalidArgument("unknown accelerator '" + accel + "' (expected " + join_names(accel_names()) + ")");
@@ -115,6 +162,16 @@ void BuildOptions::validate() const {
         throw InvalidArgument("octree leaf size " + std::to_string(octree_leaf_size) + " is out of range (1..1024)");
     if (octree_max_depth < 0 || octree_max_depth > 32)
         throw InvalidArgument("octree max depth " + std::to_string(octree_max_depth) + " is out of range (0..32)");
+    if (width != 0 && width != 2 && width != 4 && width != 8)
+        throw InvalidArgument("BVH width " + std::to_string(width) + " is not 0 (auto), 2, 4 or 8");
+    if (width > 2 && kernel != TraversalKernel::iterative)
+        throw InvalidArgument("BVH width " + std::to_string(width) +
+                              " has only the iterative kernel (the recursive one needs width 2)");
+    if (width > 2 && order != TraversalOrder::distance)
+        throw InvalidArgument("BVH width " + std::to_string(width) + " orders children by distance only (order '" +
+                              to_string(order) + "' needs width 2)");
+    if (!simd_isa_supported(isa))
+        throw InvalidArgument("ISA '" + to_string(isa) + "' is not supported by this CPU (or this build)");
 }
 
 std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const BuildOptions& options) {
@@ -124,7 +181,8 @@ std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const Bu
     if (options.accel == "bih") return std::make_unique<Bih>(triangles, options);
     if (options.accel == "grid") return std::make_unique<Grid>(triangles, options);
     if (options.accel == "octree") return std::make_unique<Octree>(triangles, options);
-    return std::make_unique<Bvh>(triangles, options);
+    if (resolve_bvh_width(options) == 2) return std::make_unique<Bvh>(triangles, options);
+    return std::make_unique<WideBvh>(triangles, options);
 }
 
 void Accel::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads) const {
