@@ -173,6 +173,35 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.insert(c.rays.end(), ap.begin(), ap.end());
             out.push_back(std::move(c));
         }
+        {
+            // A fan of long thin triangles (one vertex 120000 away) whose shared edges the rays
+            // meet at exactly representable t, through the double-precision path of the
+            // watertight test: exact ties between neighbours (found by fuzz_obj).
+            const Vec3 v[8] = {{120000, 0, 0}, {0.7071f, 0.7071f, 0}, {0, 1, 0}, {-1.7071f, 0.7072f, 0},
+                               {-1.2f, 0.0001f, 0}, {-0.7072f, -0.707f, 0}, {-5.0001f, -1, 0}, {0.707f, -0.7072f, 0}};
+            Case c{"huge_fan_ties", {}, {}};
+            for (int i = 1; i + 1 < 8; ++i) c.triangles.push_back({v[0], v[i], v[i + 1]});
+            const BBox box = bounds_of(c.triangles);
+            const Vec3 center = (box.lo + box.hi) * 0.5f;
+            for (int i = 0; i < 8; ++i) {
+                const Vec3 dir{float((i & 1) ? 1 : -1), float((i & 2) ? 0.5f : -0.7f), float((i & 4) ? 0.3f : -1)};
+                c.rays.push_back({center - dir * 2.0f, 0.0f, dir, infinity});
+            }
+            // Rays from a few units away to random points of the fan.
+            std::mt19937 rng(33);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            for (int i = 0; i < 400; ++i) {
+                const Triangle& t = c.triangles[std::size_t(i) % c.triangles.size()];
+                float a = u01(rng), b = u01(rng);
+                if (a + b > 1) a = 1 - a, b = 1 - b;
+                const Vec3 p = t.p0 + (t.p1 - t.p0) * a + (t.p2 - t.p0) * b;
+                const Vec3 from = p + Vec3{4 * u01(rng) - 2, 4 * u01(rng) - 2, 1 + 2 * u01(rng)} * (i % 2 ? 1.0f : -1.0f);
+                c.rays.push_back({from, 0.0f, p - from, infinity});
+            }
+            auto edges = test::rays_at_edges_and_vertices(c.triangles, box, 400, 34);
+            c.rays.insert(c.rays.end(), edges.begin(), edges.end());
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;

@@ -95,5 +95,23 @@ TEST(Triangle, InvalidRaysNeverHit) {
     }
 }
 
+TEST(Triangle, DoubleFallbackAcceptsATieAtTmax) {
+    // Two fan triangles of a 120000-long polygon; the ray meets their shared edge region at
+    // t = 2 exactly in float, through the double-precision path. Each must still hit when tmax
+    // is the other's t (the closest-hit search passes the best t so far as tmax), else the
+    // lowest-id tie break depends on which one is tested first (found by fuzz_obj).
+    const Triangle a{{120000, 0, 0}, {-1.7071f, 0.7072f, 0}, {-1.2f, 0.0001f, 0}};
+    const Triangle b{{120000, 0, 0}, {-1.2f, 0.0001f, 0}, {-0.7072f, -0.707f, 0}};
+    const Ray ray{{59999.5f, -1, 2}, 0, {-1, 0.5f, -1}, infinity};
+    const TriangleTester<TriangleTest::watertight> tester(ray);
+    TriangleHit ha, hb;
+    ASSERT_TRUE(tester(ray, a, infinity, ha));
+    ASSERT_TRUE(tester(ray, b, infinity, hb));
+    EXPECT_EQ(ha.t, hb.t);
+    TriangleHit again;
+    EXPECT_TRUE(tester(ray, a, hb.t, again));
+    EXPECT_TRUE(tester(ray, b, ha.t, again));
+}
+
 }  // namespace
 }  // namespace boxwood

@@ -68,9 +68,13 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
     const double det = eu + ev + ew;
     if (det == 0.0 || !std::isfinite(det)) return false;
     const double t = (eu * az + ev * bz + ew * cz) / det;
-    if (!(t >= double(ray.tmin) && t <= double(tmax))) return false;
-    hit = {float(t), float(ev / det), float(ew / det)};
-    return hit.t >= ray.tmin && hit.t <= tmax;
+    // Accept on the rounded float t only: comparing the double t with tmax first would reject a
+    // hit whose t rounds to exactly tmax, so a tie with a lower primitive id found later would
+    // depend on the order of the tests (found by fuzz_obj: a 120000-long fan triangle).
+    const float t_float = float(t);
+    if (!(t_float >= ray.tmin && t_float <= tmax) || !std::isfinite(t_float)) return false;
+    hit = {t_float, float(ev / det), float(ew / det)};
+    return true;
 }
 
 }  // namespace detail
@@ -79,7 +83,7 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
 /// Returns true and fills `hit` when the ray hits the triangle with t in [tmin, tmax].
 /// Falls back to double precision when an edge function is exactly zero, as the paper does
 /// (so both triangles sharing that edge classify the ray the same way), and when float
-/// arithmetic overflows or loses t to cancellation on huge triangles.
+/// arithmetic overflows; t, u and v of a hit are always computed in double.
 /// Requires compiling without FMA contraction (-ffp-contract=off): an FMA makes the edge
 /// functions of a shared edge differ between its two triangles and lets rays leak through.
 [[gnu::always_inline]] inline bool intersect_watertight(const Ray& ray, const WatertightRay& w,
@@ -105,23 +109,14 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
     // Inside when all edge functions share a sign (either winding: double-sided).
     if ((eu < 0.0f || ev < 0.0f || ew < 0.0f) && (eu > 0.0f || ev > 0.0f || ew > 0.0f)) return false;
     if (eu + ev + ew == 0.0f) return false;
-    const float det = eu + ev + ew;
-    const float az = w.sz * a[w.kz], bz = w.sz * b[w.kz], cz = w.sz * c[w.kz];
-    const float t_scaled = eu * az + ev * bz + ew * cz;
-    // t is a sum of products that cancels when the triangle straddles the origin's plane
-    // (huge triangles, origins near the surface): redo it in double when float has too few
-    // bits left. Also catches overflow. The inside/outside decision above stays in float.
-    const float magnitude = std::fabs(eu * az) + std::fabs(ev * bz) + std::fabs(ew * cz);
-    if (!(magnitude <= 0x1p10f * std::fabs(t_scaled)))
-        return detail::intersect_watertight_double(ray, w, tri, tmax, hit, /*inside_known=*/true);
-    // Decide on the rounded t itself, not on t_scaled against tmax * det: the two can round
-    // differently, and then an exact tie would be accepted or not depending on the order in
-    // which triangles are tested (brute force and the BVH must agree on ties).
-    const float inv_det = 1.0f / det;
-    const float t = t_scaled * inv_det;
-    if (!(t >= ray.tmin && t <= tmax)) return false;
-    hit = {t, ev * inv_det, ew * inv_det};
-    return true;
+    // The inside/outside decision is made in float above (that is what keeps shared edges
+    // watertight); t, u and v of an accepted hit come from double precision. In float, t loses
+    // up to 1e-3 of its value on long slivers whose far vertex sits 1e5 away (the sheared
+    // coordinates carry absolute errors larger than the triangle's width near the hit), which
+    // is more than the slab test's margin: a BVH could then skip the box of the true closest
+    // hit that brute force reports (found with fuzz_obj; tests/unit/test_triangle.cpp). Only the
+    // triangles the ray's line passes through pay for it: a few per ray.
+    return detail::intersect_watertight_double(ray, w, tri, tmax, hit, /*inside_known=*/true);
 }
 
 /// Moller-Trumbore ray-triangle test, double-sided, with no epsilon on the determinant

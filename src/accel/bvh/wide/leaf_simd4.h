@@ -1,11 +1,12 @@
 #pragma once
 /// \file leaf_simd4.h
 /// The watertight triangle test (intersect_watertight in intersect_triangle.h) on the four
-/// lanes of a TriBlock4, bit-identical to the scalar test: per lane the same IEEE operations
-/// in the same order (SSE mul/sub/add/div never fuse), the same decisions; a lane that needs
-/// one of the scalar test's fallbacks (an edge function exactly 0, a non-finite sum, t lost
-/// to cancellation) is handed to the scalar test itself. Hits are then applied lane by lane in
-/// leaf order with the scalar kernel's rule (t <= closest so far; ties to the lowest prim).
+/// lanes of a TriBlock4: per lane the same IEEE operations in the same order as the scalar
+/// inside/outside test (SSE mul/sub/add never fuse), so the lanes it rejects are exactly the
+/// ones the scalar test rejects. Every other lane (the ray's line passes through the triangle,
+/// or an edge function is exactly 0, or a sum is not finite) goes to the scalar test itself,
+/// which computes t, u, v in double. Hits are applied lane by lane in leaf order with the
+/// scalar kernel's rule (t <= closest so far; ties to the lowest prim).
 /// Include after defining BOXWOOD_WIDE_TARGET (an ISA with SSE4.1 at least).
 #include <immintrin.h>
 
@@ -73,36 +74,13 @@ template <bool AnyHit>
         const unsigned m_inside = unsigned(_mm_movemask_ps(inside));
         const unsigned m_scalar_edges = unsigned(_mm_movemask_ps(to_scalar)) & valid;
         if (((m_inside & valid) | m_scalar_edges) == 0) continue;
-        const __m128 az = _mm_mul_ps(r.sz, a_z), bz = _mm_mul_ps(r.sz, b_z), cz = _mm_mul_ps(r.sz, c_z);
-        const __m128 pu = _mm_mul_ps(eu, az), pv = _mm_mul_ps(ev, bz), pw = _mm_mul_ps(ew, cz);
-        const __m128 t_scaled = _mm_add_ps(_mm_add_ps(pu, pv), pw);
-        const __m128 magnitude = _mm_add_ps(_mm_add_ps(_mm_andnot_ps(sign, pu), _mm_andnot_ps(sign, pv)),
-                                            _mm_andnot_ps(sign, pw));
-        const __m128 t_ok =
-            _mm_cmp_ps(magnitude, _mm_mul_ps(_mm_set1_ps(0x1p10f), _mm_andnot_ps(sign, t_scaled)), _CMP_LE_OQ);
-        const __m128 inv_det = _mm_div_ps(_mm_set1_ps(1.0f), det);
-        const __m128 t = _mm_mul_ps(t_scaled, inv_det);
-        const __m128 in_range =
-            _mm_and_ps(_mm_cmp_ps(t, r.tmin, _CMP_GE_OQ), _mm_cmp_ps(t, _mm_set1_ps(best_t), _CMP_LE_OQ));
-        const unsigned m_t_ok = unsigned(_mm_movemask_ps(t_ok));
-        const unsigned m_range = unsigned(_mm_movemask_ps(in_range));
-        const unsigned clean = valid & ~m_scalar_edges & m_inside;
-        const unsigned m_scalar = m_scalar_edges | (clean & ~m_t_ok);
-        const unsigned m_hit = clean & m_t_ok & m_range;
-        if ((m_scalar | m_hit) == 0) continue;
-        alignas(16) float tv[4], uv[4], vv[4];
-        _mm_store_ps(tv, t);
-        _mm_store_ps(uv, _mm_mul_ps(ev, inv_det));
-        _mm_store_ps(vv, _mm_mul_ps(ew, inv_det));
-        for (unsigned m = m_scalar | m_hit; m != 0; m &= m - 1) {
+        // Every lane the ray passes through (and every fallback lane) goes to the scalar test,
+        // which computes t, u, v in double: the SIMD part rejects the misses, which are most.
+        const unsigned m_scalar = m_scalar_edges | (valid & m_inside);
+        for (unsigned m = m_scalar; m != 0; m &= m - 1) {
             const int lane = __builtin_ctz(m);
             TriangleHit h;
-            if (m_scalar & (1u << lane)) {
-                if (!intersect_watertight(ray, w, tris[b.tri[lane]], best_t, h)) continue;
-            } else {
-                if (!(tv[lane] <= best_t)) continue;
-                h = {tv[lane], uv[lane], vv[lane]};
-            }
+            if (!intersect_watertight(ray, w, tris[b.tri[lane]], best_t, h)) continue;
             if constexpr (AnyHit) return true;
             const std::uint32_t prim = b.prim[lane];
             if (h.t < best_t || prim < hit.prim) {
