@@ -33,7 +33,8 @@ int fail(const std::string& where, const std::string& message, int status, bool 
 int run(int argc, char** argv, bool parse_only) {
     CLI::App app{
         "boxwood: a CPU ray tracer. Imports OBJ/PLY/glTF scenes, builds acceleration structures "
-        "(brute force, BVH), answers ray queries, renders images and benchmarks itself against Embree.",
+        "(brute force, BVH 2/4/8-wide, kD-tree, BIH, grid, octree), answers ray queries, renders "
+        "images, measures its samplers' convergence and benchmarks itself against Embree.",
         "boxwood"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "boxwood 0.1.0");

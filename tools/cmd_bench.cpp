@@ -142,6 +142,9 @@ bench::BenchConfig to_config(const BenchArgs& args) {
         throw InvalidArgument("--synthetic: give either SCENE or --synthetic N, not both");
     if (args.synthetic > 100'000'000ull)
         throw InvalidArgument("--synthetic " + std::to_string(args.synthetic) + ": at most 100000000 triangles");
+    if (args.synthetic > args.limits.max_triangles)
+        throw InvalidArgument("--synthetic " + std::to_string(args.synthetic) + ": more than --max-triangles " +
+                              std::to_string(args.limits.max_triangles));
 
     // Names: each accelerator and builder goes through the shared validation for its message.
     cfg.accels = parse_names(args.accel, accel_names());

@@ -175,8 +175,8 @@ int run_convergence_command(const ConvergenceArgs& a) {
         }
         if (a.max_depth < 1) throw InvalidArgument("--max-depth " + std::to_string(a.max_depth) + ": must be >= 1");
         ip.max_depth = a.max_depth;
-        if (a.reference_spp < 1)
-            throw InvalidArgument("--reference-spp " + std::to_string(a.reference_spp) + ": must be >= 1");
+        if (a.reference_spp < 1 || a.reference_spp > (1 << 24))
+            throw InvalidArgument("--reference-spp " + std::to_string(a.reference_spp) + ": must be in 1..16777216");
     }
     if (!a.images.empty() && !std::filesystem::is_directory(a.images))
         throw IoError(a.images + ": --variance-images folder does not exist");

@@ -28,6 +28,8 @@ void RenderOptions::validate() const {
     if (width < 1) throw InvalidArgument("--width " + std::to_string(width) + ": must be >= 1");
     if (height < 1) throw InvalidArgument("--height " + std::to_string(height) + ": must be >= 1");
     if (spp < 1) throw InvalidArgument("--spp " + std::to_string(spp) + ": must be >= 1");
+    // Samplers round up to powers of two or squares: beyond 2^24 their int counts overflow.
+    if (spp > (1 << 24)) throw InvalidArgument("--spp " + std::to_string(spp) + ": at most 16777216");
     if (threads < 0) throw InvalidArgument("--threads " + std::to_string(threads) + ": must be >= 0");
     if (!(target_error >= 0.0) || !std::isfinite(target_error))
         throw InvalidArgument("--target-error " + std::to_string(target_error) + ": must be finite and >= 0");

@@ -140,6 +140,10 @@ TEST(CliConvergence, BadArgumentsExitTwo) {
     expect_usage_error("convergence --pattern edge --integrator path" + small, "--integrator");  // unused = error
     expect_usage_error("convergence --reference-spp 64" + small, "--reference-spp");
     expect_usage_error("convergence --bogus" + small, "--bogus");
+    // One count (or one above --fit-min-spp) cannot give a slope: the JSON promises a number.
+    expect_usage_error("convergence --spp 16,16" + small, "two different counts");
+    expect_usage_error("convergence --spp 4,16 --fit-min-spp 8" + small, "two different counts");
+    expect_usage_error("convergence builtin --reference-spp 20000000" + small, "--reference-spp");
     const CliResult missing = run_cli("convergence /nonexistent/scene.obj" + small);
     EXPECT_EQ(missing.status, 1) << missing.err;
     EXPECT_NE(missing.err.find("/nonexistent/scene.obj"), std::string::npos) << missing.err;

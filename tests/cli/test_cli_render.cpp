@@ -22,6 +22,7 @@ void expect_usage_error(const std::string& args, const std::string& needle) {
 TEST(CliRender, BadInputExitsTwoNamingTheOptionAndValue) {
     const std::string out = " -o " + quoted(temp_dir("render_bad") + "/x.png");
     expect_usage_error("--spp 0" + out, "--spp 0");
+    expect_usage_error("--spp 20000000" + out, "at most 16777216");
     expect_usage_error("--aperture -0.5" + out, "--aperture -0.5");
     expect_usage_error("--focus-distance -1" + out, "--focus-distance -1");
     expect_usage_error("--fov 0" + out, "--fov 0");

@@ -183,6 +183,15 @@ void ConvergenceOptions::validate(int width, int height) const {
         if (s < 1) throw InvalidArgument("--spp " + std::to_string(s) + ": every count must be >= 1");
     if (trials < 2) throw InvalidArgument("--trials " + std::to_string(trials) + ": need at least 2 trials for a variance");
     if (fit_min_spp < 1) throw InvalidArgument("--fit-min-spp " + std::to_string(fit_min_spp) + ": must be >= 1");
+    {
+        // A slope needs two sample counts: with fewer the fit (and `slopes` in the JSON) is empty.
+        std::vector<int> fitted;
+        for (int s : spp)
+            if (s >= fit_min_spp && std::find(fitted.begin(), fitted.end(), s) == fitted.end()) fitted.push_back(s);
+        if (fitted.size() < 2)
+            throw InvalidArgument("--spp: need at least two different counts >= --fit-min-spp " +
+                                  std::to_string(fit_min_spp) + " to fit a slope");
+    }
     if (region.x0 < 0 || region.y0 < 0 || region.x1 > width || region.y1 > height || region.x1 <= region.x0 ||
         region.y1 <= region.y0)
         throw InvalidArgument("--region " + std::to_string(region.x0) + "," + std::to_string(region.y0) + "," +
