@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -34,7 +35,7 @@ struct BenchArgs {
     std::uint64_t seed = 1;
     bool json = false, quiet = false, build_only = false;
     std::string eye, target, up, light, cameras;
-    float fov_deg = 0.0f;
+    std::optional<float> fov_deg;
     std::uint64_t synthetic = 0;
     std::uint64_t check_rays = 1000;
     ImportLimits limits;
@@ -217,10 +218,10 @@ bench::BenchConfig to_config(const BenchArgs& args) {
     if (cfg.eye.has_value() != cfg.target.has_value())
         throw InvalidArgument(std::string(cfg.eye ? "--eye" : "--target") + ": give --eye and --target together");
     if (!args.up.empty()) cfg.up = parse_vec("--up", args.up);
-    if (args.fov_deg != 0.0f) {
-        if (!(args.fov_deg > 0.0f && args.fov_deg < 180.0f))
-            throw InvalidArgument("--fov " + std::to_string(args.fov_deg) + ": expected 0 < fov < 180");
-        cfg.fov_deg = args.fov_deg;
+    if (args.fov_deg) {
+        if (!(*args.fov_deg > 0.0f && *args.fov_deg < 180.0f))
+            throw InvalidArgument("--fov " + std::to_string(*args.fov_deg) + ": expected 0 < fov < 180");
+        cfg.fov_deg = *args.fov_deg;
     }
     if (!args.light.empty()) cfg.light = parse_vec("--light", args.light);
     cfg.cameras_file = args.cameras;

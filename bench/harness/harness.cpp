@@ -190,6 +190,15 @@ Json run_bench(const BenchConfig& cfg) {
                 if (cfg.fov_deg) cam.camera.fov_deg = *cfg.fov_deg;
                 if (cfg.up) cam.camera.up = *cfg.up;
             }
+            {
+                // NaN primary rays would "benchmark" nothing: refuse a camera that cannot look.
+                const Vec3 view = cam.camera.target - cam.camera.eye;
+                if (view == Vec3{0, 0, 0})
+                    throw InvalidArgument("--eye/--target: the camera's eye and target are the same point");
+                const Vec3 side = cross(view, cam.camera.up);
+                if (!(length(side) > 1e-6f * length(view) * length(cam.camera.up)))
+                    throw InvalidArgument("--up: zero or parallel to the view direction");
+            }
             report["camera"] = {{"eye", vec_json(cam.camera.eye)}, {"target", vec_json(cam.camera.target)},
                                 {"up", vec_json(cam.camera.up)}, {"fov_deg", cam.camera.fov_deg},
                                 {"source", cam.source}};

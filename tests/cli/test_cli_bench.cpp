@@ -195,12 +195,16 @@ TEST(CliBench, BadUsageExitsTwo) {
     for (const std::string args :
          {"--accel foo", "--builder nope", "--builder binned-sah,nope", "--threads -1", "--threads x",
           "--reps 0", "--vs optix", "--any-hit", "--width 0", "--variants some", "--no-such-option",
-          "--eye 1,2,3", "--leaf-size 0", "--light 1,2", "--fov 200", "--warmup -1"}) {
+          "--eye 1,2,3", "--leaf-size 0", "--light 1,2", "--fov 200", "--warmup -1", "--fov 0",
+          "--eye 0,0,0 --target 0,0,0", "--eye 0,0,5 --target 0,0,0 --up 0,0,1", "--up 0,0,0"}) {
         const CliResult r = run_cli("bench " + suzanne + " " + args + " -q");
         EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
         EXPECT_TRUE(is_one_line(r.err)) << args << "\n" << r.err;
         EXPECT_TRUE(r.out.empty()) << args;
     }
+    const CliResult capped = run_cli("bench --synthetic 100 --max-triangles 99 --build-only -q");
+    EXPECT_EQ(capped.status, 2) << capped.err;
+    EXPECT_NE(capped.err.find("--max-triangles 99"), std::string::npos) << capped.err;
 }
 
 TEST(CliBench, MissingSceneExitsOne) {
