@@ -202,6 +202,40 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.insert(c.rays.end(), edges.begin(), edges.end());
             out.push_back(std::move(c));
         }
+        {
+            // tmin < 0: hits behind the origin count (t in [tmin, tmax]); the closest is the most
+            // negative one. Axis-parallel rays with -0.0 components too (found by fuzz_rays).
+            Case c{"negative_tmin", test::random_soup(1500, 35), {}};
+            std::mt19937 rng(36);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            auto rays = test::random_rays(bounds_of(c.triangles), 800, 37);
+            auto ap = test::axis_parallel_rays(bounds_of(c.triangles), 400, 38);
+            rays.insert(rays.end(), ap.begin(), ap.end());
+            for (Ray r : rays) {
+                r.org = {u01(rng), u01(rng), u01(rng)};  // inside the soup
+                r.tmin = -2.0f * u01(rng);
+                r.tmax = (rng() % 2) ? infinity : 2.0f * u01(rng);
+                c.rays.push_back(r);
+            }
+            c.rays.push_back({{0, 0, 0}, -1.0f, {-0.0f, 0.0f, -1.0f}, 10.0f});
+            out.push_back(std::move(c));
+        }
+        {
+            // Flat (axis-aligned) boxes met at negative t, some exactly at tmin: the slab test's
+            // rounding must not cull them (the BVH did, before rays with tmin < 0 took the exact path).
+            Case c{"negative_tmin_flat", test::axis_aligned_quads(6), {}};
+            std::mt19937 rng(39);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            auto rays = test::axis_parallel_rays(bounds_of(c.triangles), 600, 40);
+            auto more = test::random_rays(bounds_of(c.triangles), 400, 41);
+            rays.insert(rays.end(), more.begin(), more.end());
+            for (Ray r : rays) {
+                r.tmin = (rng() % 3 == 0) ? -float(rng() % 4) : -4.0f * u01(rng);
+                c.rays.push_back(r);
+            }
+            c.rays.push_back({{0.5f, 0.5f, 0}, -1.0f, {-0.0f, 0.0f, -1.0f}, 10.0f});
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;

@@ -102,6 +102,19 @@ struct WideKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
         if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
+        if (ray.tmin < 0.0f) {
+            // As in the binary BVH (bvh.cpp): the conservative slab rounding assumes t >= 0, so
+            // rays that may hit behind their origin test every triangle instead (rare, exact).
+            const TriangleTester<Test> all_tester(ray);
+            float all_t = ray.tmax;
+            Hit all_hit;
+            if constexpr (Count) counters->triangles_tested += bvh.triangles().size();
+            const bool any = intersect_triangles<Test, AnyHit>(bvh.triangles().data(), bvh.prim_ids().data(), 0,
+                                                               std::uint32_t(bvh.triangles().size()), ray,
+                                                               all_tester, all_t, all_hit);
+            hit_out = all_hit;
+            return AnyHit ? any : all_hit.is_hit();
+        }
         const WideNode<W>* nodes = bvh.template nodes<W>();
         const WideRayBase base(ray);
         const typename NodeTest::RayData rd(base, ray);
