@@ -1,5 +1,6 @@
 // `boxwood render [SCENE] [-o OUT.png|OUT.exr] [camera, sampler, integrator, accelerator options]`
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -104,6 +105,13 @@ auto with_option(const std::string& option, const std::string& value, F&& f) {
         if (msg.rfind("--", 0) == 0) throw;
         throw InvalidArgument(option + " " + value + ": " + msg);
     }
+}
+
+/// The extension of an --spp-map path, lower case (like -o, case does not matter).
+std::string spp_map_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
 }
 
 void check_output(const std::string& out) {
@@ -239,9 +247,14 @@ int run_render(const RenderArgs& a) {
     ro.validate();
     if (!a.spp_map.empty()) {
         if (ro.target_error <= 0.0) throw InvalidArgument("--spp-map " + a.spp_map + ": needs --target-error");
-        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        const std::string ext = spp_map_extension(a.spp_map);
         if (ext != ".exr" && ext != ".png" && ext != ".pfm")
             throw InvalidArgument("--spp-map " + a.spp_map + ": unknown image format (expected .exr, .pfm or .png)");
+        // Checked now, not after a long render.
+        const std::filesystem::path folder = std::filesystem::path(a.spp_map).parent_path();
+        std::error_code ec;
+        if (!folder.empty() && !std::filesystem::is_directory(folder, ec))
+            throw IoError(a.spp_map + ": cannot write the spp map: folder " + folder.string() + " does not exist");
     }
     IntegratorParams ip;
     ip.kind = with_option("--integrator", a.integrator, [&] { return parse_integrator_kind(a.integrator); });
@@ -418,7 +431,7 @@ int run_render(const RenderArgs& a) {
     }
     write_film(film, a.output, display);
     if (!a.spp_map.empty()) {
-        const std::string ext = std::filesystem::path(a.spp_map).extension().string();
+        const std::string ext = spp_map_extension(a.spp_map);
         if (ext == ".exr") {
             write_exr(a.spp_map, a.width, a.height, {ImageChannel{"spp", film.spp_map}});
         } else if (ext == ".pfm") {

@@ -207,6 +207,13 @@ TEST(CliRenderAdaptive, BadArgumentsExitTwo) {
     expect_usage_error("render --target-error 0.1 --spp 16 --max-spp 8" + out, "--max-spp 8");
     expect_usage_error("render --spp-map m.png" + out, "--target-error");
     expect_usage_error("render --target-error 0.1 --spp-map m.tiff" + out, "m.tiff");
+    // A missing folder for the map is found before rendering (exit 1, nothing written).
+    const std::string dir = temp_dir("render_adaptive_missing_folder");
+    const CliResult r = run_cli("render -o " + quoted(dir + "/x.png") + " --width 8 --height 8 --target-error 0.1" +
+                                " --spp-map " + quoted(dir + "/no/such/m.exr"));
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_FALSE(file_exists(dir + "/x.png"));
 }
 
 }  // namespace
