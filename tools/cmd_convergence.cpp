@@ -15,6 +15,7 @@
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
 #include "boxwood/geometry/default_scene.h"
+#include "boxwood/io/atomic_file.h"
 #include "boxwood/io/image.h"
 #include "boxwood/io/import.h"
 #include "boxwood/render/analysis/convergence.h"
@@ -262,9 +263,8 @@ int run_convergence_command(const ConvergenceArgs& a) {
         for (const ConvergencePoint& p : result.points)
             csv << to_string(p.sampler) << ',' << p.spp << ',' << json_number_text(p.variance) << ','
                 << json_number_text(p.mse) << ',' << json_number_text(p.seconds) << '\n';
-        std::ofstream out(a.csv, std::ios::binary);
-        out << csv.str();
-        if (!out.good()) throw IoError(a.csv + ": cannot write CSV");
+        const std::string text = csv.str();
+        write_file_atomically(a.csv, text.data(), text.size());
     }
     nlohmann::ordered_json j;
     nlohmann::ordered_json target;

@@ -1,4 +1,4 @@
-#include "atomic_file.h"
+#include "boxwood/io/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 
 #include "boxwood/core/error.h"
 
-namespace boxwood::io_detail {
+namespace boxwood {
 
 namespace fs = std::filesystem;
 
@@ -69,4 +69,4 @@ void write_file_atomically(const std::string& path, const void* bytes, std::size
     commit_temp_file(temp, path);
 }
 
-}  // namespace boxwood::io_detail
+}  // namespace boxwood

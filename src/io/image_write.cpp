@@ -11,7 +11,7 @@
 
 #include "boxwood/core/error.h"
 #include "boxwood/io/image.h"
-#include "atomic_file.h"
+#include "boxwood/io/atomic_file.h"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #define STBI_WRITE_NO_STDIO
@@ -36,11 +36,11 @@ void write_png(const std::string& path, int width, int height, std::span<const s
     std::vector<unsigned char> bytes;
     if (!stbi_write_png_to_func(append_bytes, &bytes, width, height, 3, rgb.data(), width * 3))
         throw IoError(path + ": PNG encoding failed");
-    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
+    write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 void write_exr(const std::string& path, int width, int height, const std::vector<ImageChannel>& channels) {
-    const std::string temp = io_detail::temp_name_beside(path);
+    const std::string temp = temp_name_beside(path);
     try {
         Imf::Header header(width, height);
         header.compression() = Imf::ZIP_COMPRESSION;
@@ -64,7 +64,7 @@ void write_exr(const std::string& path, int width, int height, const std::vector
         std::filesystem::remove(temp, ec);
         throw IoError(path + ": cannot write image: " + e.what());
     }
-    io_detail::commit_temp_file(temp, path);
+    commit_temp_file(temp, path);
 }
 
 void write_pfm(const std::string& path, int width, int height, std::span<const float> values) {
@@ -76,7 +76,7 @@ void write_pfm(const std::string& path, int width, int height, std::span<const f
     bytes.resize(header + row * std::size_t(height));
     for (int y = 0; y < height; ++y)
         std::memcpy(&bytes[header + row * std::size_t(height - 1 - y)], values.data() + std::size_t(y) * std::size_t(width), row);
-    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
+    write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace boxwood

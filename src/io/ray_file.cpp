@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "boxwood/core/error.h"
-#include "atomic_file.h"
+#include "boxwood/io/atomic_file.h"
 
 namespace boxwood {
 
@@ -46,11 +46,11 @@ std::vector<Record> read_records(const std::string& path, const char* unit) {
 std::vector<Ray> read_rays(const std::string& path) { return read_records<Ray>(path, "ray"); }
 
 void write_rays(const std::string& path, std::span<const Ray> rays) {
-    io_detail::write_file_atomically(path, rays.data(), rays.size_bytes());
+    write_file_atomically(path, rays.data(), rays.size_bytes());
 }
 
 void write_hits(const std::string& path, std::span<const Hit> hits) {
-    io_detail::write_file_atomically(path, hits.data(), hits.size_bytes());
+    write_file_atomically(path, hits.data(), hits.size_bytes());
 }
 
 std::vector<Hit> read_hits(const std::string& path) { return read_records<Hit>(path, "hit"); }
@@ -58,7 +58,7 @@ std::vector<Hit> read_hits(const std::string& path) { return read_records<Hit>(p
 void write_occlusion(const std::string& path, std::span<const std::uint8_t> occluded) {
     std::vector<std::uint8_t> bytes(occluded.begin(), occluded.end());
     for (std::uint8_t& b : bytes) b = b != 0 ? 1 : 0;  // the format promises exactly 0 or 1
-    io_detail::write_file_atomically(path, bytes.data(), bytes.size());
+    write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace boxwood

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <string>
 
-namespace boxwood::io_detail {
+namespace boxwood {
 
 /// A fresh temporary name beside `path`: ".NAME.boxwood-tmp.<pid>.<counter>".
 std::string temp_name_beside(const std::string& path);
@@ -20,4 +20,4 @@ void commit_temp_file(const std::string& temp, const std::string& path);
 /// naming `path` (and removes the temporary file) on any failure.
 void write_file_atomically(const std::string& path, const void* bytes, std::size_t size);
 
-}  // namespace boxwood::io_detail
+}  // namespace boxwood
