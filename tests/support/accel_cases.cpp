@@ -236,6 +236,24 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.push_back({{0.5f, 0.5f, 0}, -1.0f, {-0.0f, 0.0f, -1.0f}, 10.0f});
             out.push_back(std::move(c));
         }
+        {
+            // Direction components so small that 1/d overflows (denormals), mixed with normal
+            // ones: hits at t up to 1e21 are still hits (found by fuzz_rays).
+            Case c{"tiny_directions", test::axis_aligned_quads(4), {}};
+            std::mt19937 rng(42);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            const float tiny[] = {4.59e-41f, -3e-39f, 1e-38f, 0.0f, -0.0f};
+            for (int i = 0; i < 600; ++i) {
+                Ray r;
+                r.org = {0.1f + 3.8f * u01(rng), 0.1f + 3.8f * u01(rng), -0.5f - 1e-19f * float(rng() % 3)};
+                const int axis = rng() % 3 == 0 ? int(rng() % 2) : 2;  // mostly towards the z planes
+                for (int a = 0; a < 3; ++a) r.dir[a] = a == axis ? (0.1f + u01(rng)) : tiny[rng() % 5];
+                if (rng() % 4 == 0) r.dir[axis] = tiny[rng() % 3];  // every component tiny
+                c.rays.push_back(r);
+            }
+            c.rays.push_back({{0, 8.8e-44f, -1.0842103e-19f}, 0.0f, {0, 0, 4.591775e-41f}, 1.7e38f});
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;

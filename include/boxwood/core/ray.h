@@ -1,6 +1,7 @@
 #pragma once
 /// \file ray.h
 /// Rays and hit records, laid out exactly like the binary .rays/.hits files (DESIGN.md s.4).
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -26,6 +27,14 @@ static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
 inline bool is_valid_ray(const Ray& r) {
     return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && r.tmin == r.tmin &&
            r.tmax == r.tmax;
+}
+
+/// True for valid rays the BVH's fast slab test cannot bound: tmin < 0 (its conservative rounding
+/// assumes t >= 0) or a direction component so small (but not zero) that its reciprocal
+/// overflows to infinity. Such rays are rare; the BVH answers them by testing every triangle.
+inline bool needs_exact_traversal(const Ray& r) {
+    auto tiny = [](float d) { return d != 0.0f && std::fabs(d) < 1e-37f; };
+    return r.tmin < 0.0f || tiny(r.dir.x) || tiny(r.dir.y) || tiny(r.dir.z);
 }
 
 /// Closest-hit record: 16 bytes, the layout of a .hits record. On a miss t = +inf and

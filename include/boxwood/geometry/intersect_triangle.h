@@ -135,7 +135,7 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
     const float v = dot(ray.dir, qvec) * inv_det;
     if (!(v >= 0.0f && u + v <= 1.0f)) return false;
     const float t = dot(e2, qvec) * inv_det;
-    if (!(t >= ray.tmin && t <= tmax)) return false;
+    if (!(t >= ray.tmin && t <= tmax) || !std::isfinite(t)) return false;  // t = inf is no hit
     hit = {t, u, v};
     return true;
 }

@@ -102,9 +102,9 @@ struct WideKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
         if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
-        if (ray.tmin < 0.0f) {
-            // As in the binary BVH (bvh.cpp): the conservative slab rounding assumes t >= 0, so
-            // rays that may hit behind their origin test every triangle instead (rare, exact).
+        if (needs_exact_traversal(ray)) {
+            // As in the binary BVH (bvh.cpp): the conservative slab rounding assumes t >= 0 and
+            // finite reciprocals, so such rays test every triangle instead (rare, exact).
             const TriangleTester<Test> all_tester(ray);
             float all_t = ray.tmax;
             Hit all_hit;
