@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "../closest_hit.h"
 #include "../ray_interval.h"
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
@@ -273,13 +274,8 @@ bool Bih::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) const 
                 if constexpr (AnyHit) {
                     found = true;
                     break;
-                } else {
-                    const std::uint32_t prim = prim_ids[i];
-                    if (h.t < best_t || prim < hit.prim) {  // ties: the lower primitive id
-                        best_t = h.t;
-                        hit = {h.t, prim, h.u, h.v};
-                        found = true;
-                    }
+                } else if (keep_closest(h, prim_ids[i], best_t, hit)) {
+                    found = true;
                 }
             }
             if (AnyHit && found) break;

@@ -20,16 +20,9 @@ struct Kernels {
     template <bool AnyHit, bool Count>
     static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
         if (!is_valid_ray(s.ray)) return false;  // checked once per ray: kernels need not care
-        if (needs_exact_traversal(s.ray)) {
-            // The slab test's conservative rounding assumes t >= 0 and finite reciprocals: for
-            // hits behind the origin it can cull the right box (a flat box at negative t always),
-            // and a denormal direction component makes its reciprocal infinite. Rare rays, exact
-            // answer: every triangle, with the same test and tie rule (both found by fuzz_rays).
-            if constexpr (Count) c->triangles_tested += b.triangles().size();
-            return bvh::intersect_triangles<Test, AnyHit>(b.triangles().data(), b.prim_ids().data(), 0,
-                                                          std::uint32_t(b.triangles().size()), s.ray, s.tester,
-                                                          s.best_t, s.hit);
-        }
+        if (needs_exact_traversal(s.ray))
+            return bvh::intersect_every_triangle<Test, AnyHit, Count>(b.triangles(), b.prim_ids(), s.ray, s.tester,
+                                                                     s.best_t, s.hit, c);
         if constexpr (Kernel == TraversalKernel::iterative)
             return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c);
         else

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "../closest_hit.h"
 #include "boxwood/accel/accel.h"
 
 namespace boxwood::space {
@@ -207,11 +208,7 @@ template <TriangleTest Test, bool AnyHit, bool Count>
         TriangleHit h;
         if (tester(ray, tris[k], best_t, h)) {
             if constexpr (AnyHit) return true;
-            const std::uint32_t prim = prim_ids[k];
-            if (h.t < best_t || prim < hit.prim) {
-                best_t = h.t;
-                hit = {h.t, prim, h.u, h.v};
-            }
+            keep_closest(h, prim_ids[k], best_t, hit);
         }
     }
     return false;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 
+#include "../closest_hit.h"
 #include "../ray_interval.h"
 #include "boxwood/core/check.h"
 
@@ -89,14 +90,8 @@ bool KdTree::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) con
                 if constexpr (AnyHit) {
                     found = true;
                     break;
-                } else {
-                    const std::uint32_t prim = prim_ids[index];
-                    // On exact ties keep the lower primitive id, as brute force does.
-                    if (h.t < best_t || prim < hit.prim) {
-                        best_t = h.t;
-                        hit = {h.t, prim, h.u, h.v};
-                        found = true;
-                    }
+                } else if (keep_closest(h, prim_ids[index], best_t, hit)) {
+                    found = true;
                 }
             }
             if (AnyHit && found) break;

@@ -5,6 +5,7 @@
 /// structure and serves as its readable twin. Both return exactly the same hits.
 #include <cmath>
 
+#include "../../closest_hit.h"
 #include "boxwood/core/check.h"
 
 #include "boxwood/accel/bvh/bvh.h"
@@ -50,15 +51,23 @@ template <TriangleTest Test, bool AnyHit>
         TriangleHit h;
         if (tester(ray, tris[i], best_t, h)) {
             if constexpr (AnyHit) return true;
-            // On exact ties keep the lower primitive id, as brute force does.
-            const std::uint32_t prim = prim_ids[i];
-            if (h.t < best_t || prim < hit.prim) {
-                best_t = h.t;
-                hit = {h.t, prim, h.u, h.v};
-            }
+            keep_closest(h, prim_ids[i], best_t, hit);
         }
     }
     return false;
+}
+
+/// For rays the slab test cannot bound (needs_exact_traversal in core/ray.h: tmin < 0, where its
+/// conservative rounding goes the wrong way, or a direction component whose reciprocal overflows):
+/// every triangle, with the same test and tie rule, so the answer is still brute force's. O(n),
+/// for rare rays; shared by the binary and the wide BVH (both found by fuzz_rays).
+template <TriangleTest Test, bool AnyHit, bool Count>
+inline bool intersect_every_triangle(const std::vector<Triangle>& tris, const std::vector<std::uint32_t>& prim_ids,
+                                     const Ray& ray, const TriangleTester<Test>& tester, float& best_t, Hit& hit,
+                                     TraversalCounters* counters) {
+    if constexpr (Count) counters->triangles_tested += tris.size();
+    return intersect_triangles<Test, AnyHit>(tris.data(), prim_ids.data(), 0, std::uint32_t(tris.size()), ray, tester,
+                                             best_t, hit);
 }
 
 template <TriangleTest Test, bool AnyHit, bool Count>

@@ -10,6 +10,7 @@
 /// Include after defining BOXWOOD_WIDE_TARGET (an ISA with SSE4.1 at least).
 #include <immintrin.h>
 
+#include "../../closest_hit.h"
 #include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/geometry/intersect_triangle.h"
 
@@ -82,11 +83,7 @@ template <bool AnyHit>
             TriangleHit h;
             if (!intersect_watertight(ray, w, tris[b.tri[lane]], best_t, h)) continue;
             if constexpr (AnyHit) return true;
-            const std::uint32_t prim = b.prim[lane];
-            if (h.t < best_t || prim < hit.prim) {
-                best_t = h.t;
-                hit = {h.t, prim, h.u, h.v};
-            }
+            keep_closest(h, b.prim[lane], best_t, hit);
         }
     }
     return false;

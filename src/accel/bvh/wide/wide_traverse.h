@@ -102,23 +102,16 @@ struct WideKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
         if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
+        const TriangleTester<Test> tester(ray);
         if (needs_exact_traversal(ray)) {
-            // As in the binary BVH (bvh.cpp): the conservative slab rounding assumes t >= 0 and
-            // finite reciprocals, so such rays test every triangle instead (rare, exact).
-            const TriangleTester<Test> all_tester(ray);
-            float all_t = ray.tmax;
-            Hit all_hit;
-            if constexpr (Count) counters->triangles_tested += bvh.triangles().size();
-            const bool any = intersect_triangles<Test, AnyHit>(bvh.triangles().data(), bvh.prim_ids().data(), 0,
-                                                               std::uint32_t(bvh.triangles().size()), ray,
-                                                               all_tester, all_t, all_hit);
-            hit_out = all_hit;
-            return AnyHit ? any : all_hit.is_hit();
+            float best_t = ray.tmax;
+            const bool any = intersect_every_triangle<Test, AnyHit, Count>(bvh.triangles(), bvh.prim_ids(), ray,
+                                                                          tester, best_t, hit_out, counters);
+            return AnyHit ? any : hit_out.is_hit();
         }
         const WideNode<W>* nodes = bvh.template nodes<W>();
         const WideRayBase base(ray);
         const typename NodeTest::RayData rd(base, ray);
-        const TriangleTester<Test> tester(ray);
         const float tmin = ray.tmin;
         float best_t = ray.tmax;
         Hit hit;
