@@ -27,6 +27,9 @@ struct TriangleHit {
 struct WatertightRay {
     int kx, ky, kz;
     float sx, sy, sz;
+    /// The same shear in double, for the double-precision path that computes t, u, v of hits
+    /// (computed once here rather than per candidate triangle: three divisions fewer each).
+    double dsx, dsy, dsz;
 
     explicit WatertightRay(const Ray& ray) {
         kz = max_abs_axis(ray.dir);
@@ -37,6 +40,9 @@ struct WatertightRay {
         sx = ray.dir[kx] / ray.dir[kz];
         sy = ray.dir[ky] / ray.dir[kz];
         sz = 1.0f / ray.dir[kz];
+        dsx = double(ray.dir[kx]) / ray.dir[kz];
+        dsy = double(ray.dir[ky]) / ray.dir[kz];
+        dsz = 1.0 / double(ray.dir[kz]);
     }
 };
 
@@ -50,8 +56,7 @@ namespace detail {
 inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, const Triangle& tri,
                                         float tmax, TriangleHit& hit, bool inside_known = false) {
     const double ox = ray.org[w.kx], oy = ray.org[w.ky], oz = ray.org[w.kz];
-    const double sx = double(ray.dir[w.kx]) / ray.dir[w.kz], sy = double(ray.dir[w.ky]) / ray.dir[w.kz];
-    const double sz = 1.0 / double(ray.dir[w.kz]);
+    const double sx = w.dsx, sy = w.dsy, sz = w.dsz;
     auto shear = [&](Vec3 p, double& x, double& y, double& z) {
         const double pz = double(p[w.kz]) - oz;
         x = (double(p[w.kx]) - ox) - sx * pz;

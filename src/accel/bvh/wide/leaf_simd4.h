@@ -3,11 +3,13 @@
 /// The watertight triangle test (intersect_watertight in intersect_triangle.h) on the four
 /// lanes of a TriBlock4: per lane the same IEEE operations in the same order as the scalar
 /// inside/outside test (SSE mul/sub/add never fuse), so the lanes it rejects are exactly the
-/// ones the scalar test rejects. Every other lane (the ray's line passes through the triangle,
-/// or an edge function is exactly 0, or a sum is not finite) goes to the scalar test itself,
-/// which computes t, u, v in double. Hits are applied lane by lane in leaf order with the
-/// scalar kernel's rule (t <= closest so far; ties to the lowest prim).
-/// Include after defining BOXWOOD_WIDE_TARGET (an ISA with SSE4.1 at least).
+/// ones the scalar test rejects. Lanes the ray's line passes through go on, four at a time, to
+/// the double-precision part of the scalar test (detail::intersect_watertight_double with
+/// inside_known), carried out in AVX doubles with the same operations in the same order, so t,
+/// u and v are bit-identical to it. Lanes with an edge function exactly 0 or a sum that is not
+/// finite go to the scalar test itself. Hits are folded in with keep_closest (t <= closest so
+/// far; ties to the lowest prim), whose result does not depend on the order of the lanes.
+/// Include after defining BOXWOOD_WIDE_TARGET (an ISA with AVX at least).
 #include <immintrin.h>
 
 #include "../../closest_hit.h"
@@ -21,15 +23,58 @@ namespace {
 struct WatertightRay4 {
     __m128 org[3];  ///< org[kx], org[ky], org[kz]
     __m128 sx, sy, sz, tmin;
+    __m256d dorg[3];         ///< the origin in double, permuted as org
+    __m256d dsx, dsy, dsz;   ///< WatertightRay's double shear
     int kx, ky, kz;
     BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
         : sx(_mm_set1_ps(w.sx)), sy(_mm_set1_ps(w.sy)), sz(_mm_set1_ps(w.sz)), tmin(_mm_set1_ps(ray.tmin)),
+          dsx(_mm256_set1_pd(w.dsx)), dsy(_mm256_set1_pd(w.dsy)), dsz(_mm256_set1_pd(w.dsz)),
           kx(w.kx), ky(w.ky), kz(w.kz) {
         org[0] = _mm_set1_ps(ray.org[kx]);
         org[1] = _mm_set1_ps(ray.org[ky]);
         org[2] = _mm_set1_ps(ray.org[kz]);
+        for (int i = 0; i < 3; ++i) dorg[i] = _mm256_cvtps_pd(org[i]);
     }
 };
+
+/// detail::intersect_watertight_double(inside_known = true) on the four lanes of `b`: the
+/// lanes (of `lanes`) whose t rounds into [tmin, tmax] and is finite, with t, u, v per lane.
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline unsigned watertight_double4(const TriBlock4& b, unsigned lanes,
+                                                                             const WatertightRay4& r, float tmax,
+                                                                             float* t, float* u, float* v) {
+    auto shear = [&](int vertex, __m256d& x, __m256d& y, __m256d& z) {
+        const __m256d px = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kx]));
+        const __m256d py = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.ky]));
+        const __m256d pz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kz])), r.dorg[2]);
+        x = _mm256_sub_pd(_mm256_sub_pd(px, r.dorg[0]), _mm256_mul_pd(r.dsx, pz));
+        y = _mm256_sub_pd(_mm256_sub_pd(py, r.dorg[1]), _mm256_mul_pd(r.dsy, pz));
+        z = _mm256_mul_pd(r.dsz, pz);
+    };
+    __m256d ax, ay, az, bx, by, bz, cx, cy, cz;
+    shear(0, ax, ay, az);
+    shear(1, bx, by, bz);
+    shear(2, cx, cy, cz);
+    const __m256d eu = _mm256_sub_pd(_mm256_mul_pd(cx, by), _mm256_mul_pd(cy, bx));
+    const __m256d ev = _mm256_sub_pd(_mm256_mul_pd(ax, cy), _mm256_mul_pd(ay, cx));
+    const __m256d ew = _mm256_sub_pd(_mm256_mul_pd(bx, ay), _mm256_mul_pd(by, ax));
+    const __m256d det = _mm256_add_pd(_mm256_add_pd(eu, ev), ew);
+    const __m256d num =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(eu, az), _mm256_mul_pd(ev, bz)), _mm256_mul_pd(ew, cz));
+    const __m128 tf = _mm256_cvtpd_ps(_mm256_div_pd(num, det));
+    const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+    const __m256d det_ok = _mm256_and_pd(_mm256_cmp_pd(det, _mm256_setzero_pd(), _CMP_NEQ_OQ),
+                                         _mm256_cmp_pd(_mm256_and_pd(det, abs_mask), _mm256_set1_pd(infinity),
+                                                       _CMP_LT_OQ));
+    const __m128 t_ok = _mm_and_ps(
+        _mm_and_ps(_mm_cmp_ps(tf, r.tmin, _CMP_GE_OQ), _mm_cmp_ps(tf, _mm_set1_ps(tmax), _CMP_LE_OQ)),
+        _mm_cmp_ps(_mm_andnot_ps(_mm_set1_ps(-0.0f), tf), _mm_set1_ps(infinity), _CMP_LT_OQ));
+    const unsigned ok = lanes & unsigned(_mm256_movemask_pd(det_ok)) & unsigned(_mm_movemask_ps(t_ok));
+    if (ok == 0) return 0;
+    _mm_store_ps(t, tf);
+    _mm_store_ps(u, _mm256_cvtpd_ps(_mm256_div_pd(ev, det)));
+    _mm_store_ps(v, _mm256_cvtpd_ps(_mm256_div_pd(ew, det)));
+    return ok;
+}
 
 /// Tests the `count` triangles of a leaf stored in blocks[0 .. ceil(count / 4)).
 template <bool AnyHit>
@@ -75,10 +120,18 @@ template <bool AnyHit>
         const unsigned m_inside = unsigned(_mm_movemask_ps(inside));
         const unsigned m_scalar_edges = unsigned(_mm_movemask_ps(to_scalar)) & valid;
         if (((m_inside & valid) | m_scalar_edges) == 0) continue;
-        // Every lane the ray passes through (and every fallback lane) goes to the scalar test,
-        // which computes t, u, v in double: the SIMD part rejects the misses, which are most.
-        const unsigned m_scalar = m_scalar_edges | (valid & m_inside);
-        for (unsigned m = m_scalar; m != 0; m &= m - 1) {
+        // The lanes the ray passes through get t, u, v in double, four at once; the SIMD part
+        // above has rejected the misses, which are most. Fallback lanes take the scalar test.
+        const unsigned m_double = valid & m_inside & ~m_scalar_edges;
+        if (m_double != 0) {
+            alignas(16) float t[4], u[4], v[4];
+            for (unsigned m = watertight_double4(b, m_double, r, best_t, t, u, v); m != 0; m &= m - 1) {
+                const int lane = __builtin_ctz(m);
+                if constexpr (AnyHit) return true;
+                if (t[lane] <= best_t) keep_closest(TriangleHit{t[lane], u[lane], v[lane]}, b.prim[lane], best_t, hit);
+            }
+        }
+        for (unsigned m = m_scalar_edges; m != 0; m &= m - 1) {
             const int lane = __builtin_ctz(m);
             TriangleHit h;
             if (!intersect_watertight(ray, w, tris[b.tri[lane]], best_t, h)) continue;
