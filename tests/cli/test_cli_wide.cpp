@@ -39,8 +39,9 @@ TEST(CliWide, StatsReportWidthAndIsa) {
     const nlohmann::json two = json_of("stats --bvh-width 2 --json");
     EXPECT_EQ(two.at("width"), 2);
     EXPECT_EQ(two.at("isa"), "scalar");
-    // Same leaves, fewer inner nodes, lower SAH cost (DESIGN.md s.3) once collapsed.
-    EXPECT_EQ(def.at("leaves"), two.at("leaves"));
+    // No more leaves (the collapse may merge small subtrees into one), fewer inner nodes, lower
+    // SAH cost (DESIGN.md s.3) once collapsed.
+    EXPECT_LE(def.at("leaves").get<long>(), two.at("leaves").get<long>());
     EXPECT_LT(def.at("nodes").get<long>(), two.at("nodes").get<long>());
     EXPECT_LT(def.at("sah_cost").get<double>(), two.at("sah_cost").get<double>());
     EXPECT_LT(def.at("max_depth").get<long>(), two.at("max_depth").get<long>());

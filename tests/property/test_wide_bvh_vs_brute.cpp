@@ -1,11 +1,12 @@
 // The wide BVH (width 4 and 8) with every node-test ISA this CPU has (scalar, avx2, avx512),
 // closest hit, counted hit and any hit, against brute force ray by ray on every accel case;
-// plus the collapse's structure: the same leaves as the binary tree, boxes that contain their
-// subtrees, full nodes, stats equal to a recount.
+// plus the collapse's structure: leaves made of whole binary leaves, boxes that contain their
+// subtrees, stats equal to a recount.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <functional>
+#include <set>
 #include <tuple>
 
 #include "boxwood/accel/brute_force.h"
@@ -52,7 +53,7 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         inner++;
         depth_max = std::max(depth_max, depth);
         const WideNode<W>& n = nodes[ni];
-        int used = 0, inner_kids = 0;
+        int used = 0;
         bool empty_seen = false;
         for (int i = 0; i < W; ++i) {
             if (n.is_empty(i)) {
@@ -93,7 +94,6 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                 for (std::uint32_t t = first; t < first + n.count[i]; ++t)
                     EXPECT_TRUE(box.contains(wide.triangles()[t].bounds()));
             } else {
-                inner_kids++;
                 ASSERT_LT(n.child[i], wide.node_count());
                 const WideNode<W>& c = nodes[n.child[i]];
                 for (int j = 0; j < W; ++j) {
@@ -104,19 +104,28 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                 visit(n.child[i], depth + 1);
             }
         }
-        // The collapse fills a node up to W children unless only leaves are left.
-        if (used < W) {
-            EXPECT_EQ(inner_kids, 0) << "node " << ni << " has " << used << " children";
-        }
         if (ni != 0 || !binary.nodes()[0].is_leaf()) {
             EXPECT_GE(used, 2);
         }
     };
     visit(0, 0);
     for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "node " << i;
+    // Every wide leaf is one binary leaf, or a run of consecutive binary leaves (a whole binary
+    // subtree) of at most 8 triangles; together they cover every triangle once.
     std::sort(bin_leaves.begin(), bin_leaves.end());
     std::sort(wide_leaves.begin(), wide_leaves.end());
-    EXPECT_EQ(wide_leaves, bin_leaves);
+    std::set<std::uint32_t> bin_starts, bin_ends;
+    for (const auto& [first, count] : bin_leaves) bin_starts.insert(first), bin_ends.insert(first + count);
+    std::uint32_t next = 0;
+    for (const auto& [first, count] : wide_leaves) {
+        EXPECT_EQ(first, next) << "wide leaves must tile the triangles";
+        EXPECT_TRUE(bin_starts.count(first) && bin_ends.count(first + count)) << "leaf " << first << "+" << count;
+        const bool one_binary_leaf =
+            std::binary_search(bin_leaves.begin(), bin_leaves.end(), std::make_pair(first, count));
+        EXPECT_TRUE(one_binary_leaf || count <= 8) << "merged leaf of " << count << " triangles";
+        next = first + count;
+    }
+    EXPECT_EQ(next, wide.triangles().size());
     EXPECT_EQ(st.nodes, inner + leaves);
     EXPECT_EQ(st.leaves, leaves);
     EXPECT_EQ(st.max_depth, depth_max);

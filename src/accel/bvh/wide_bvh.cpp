@@ -1,8 +1,10 @@
 #include "boxwood/accel/bvh/wide_bvh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstring>
+#include <limits>
 
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
@@ -16,19 +18,35 @@ namespace {
 
 BBox box_of(const BvhNode& n) { return {{n.lo[0], n.lo[1], n.lo[2]}, {n.hi[0], n.hi[1], n.hi[2]}}; }
 
-/// Collapses the flattened binary tree into W-wide nodes. Each wide node starts from a binary
-/// inner node's two children and repeatedly opens the inner child of largest surface area
-/// (the one a random ray is most likely to enter, so opening it saves the most SAH cost)
-/// until it has W children or only leaves are left. Child order within a node follows the
-/// binary tree's order; nodes are emitted depth-first, parents before children.
+/// The SAH cost model of the collapse: a wide node's test costs `node` and a leaf `block` per
+/// four triangles (SIMD leaves) or `triangle` per triangle (the scalar ISA), each weighted by
+/// the area of its box. A leaf holds at most `max_leaf` triangles unless the binary tree itself
+/// made a bigger one. Measured on the bunny (diffuse and shadow rays, AVX-512): block 0.7 / 1 /
+/// 1.5, max_leaf 4 / 8 / 16 and binary leaf size 1 instead of 4 all land within 2% of each
+/// other, so these are the plain choices.
+struct CollapseCosts {
+    float node = 1.0f;
+    float block = 1.0f;
+    float triangle = 0.3f;
+    std::uint32_t max_leaf = 8;
+};
+
+/// Collapses the flattened binary tree into W-wide nodes by dynamic programming over the
+/// binary tree (the SAH-optimal collapse of Ylitie, Karras, Laine 2017, "Efficient incoherent
+/// ray traversal on GPUs through compressed wide BVHs"): cost(n, i) is the least SAH cost of
+/// representing binary subtree n by at most i children of its wide parent, each one a leaf
+/// (any subtree of up to max_leaf triangles, which are consecutive in leaf order) or a wide
+/// node. The greedy alternative (open the largest-area child until W) fills nodes worse and
+/// never merges small subtrees into one leaf. Child order within a node follows the binary
+/// tree's order; nodes are emitted depth-first, parents before children.
 template <int W>
 class Collapser {
 public:
     /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order).
     Collapser(const BvhNodeArray& bin, std::vector<WideNode<W>>& out,
               std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks, const std::vector<Triangle>& tris,
-              const std::vector<std::uint32_t>& prims)
-        : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims) {}
+              const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
+        : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
@@ -36,13 +54,91 @@ public:
         if (blocks_) blocks_->reserve(tris_.size() / 2 + 1);
         if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
             const std::uint32_t root = new_node();
-            set_child(root, 0, 0, leaf_ref(bin_[0]), bin_[0].count());
+            set_child(root, 0, 0, leaf_ref(bin_[0].index, bin_[0].count()), bin_[0].count());
             return;
         }
+        compute_costs();
         emit(0);
     }
 
 private:
+    static constexpr float no_cost = std::numeric_limits<float>::infinity();
+
+    float& cost(std::uint32_t n, int slots) { return cost_[std::size_t(n) * W + std::size_t(slots - 1)]; }
+    /// Area relative to the root's, computed in double (float areas overflow for boxes near
+    /// 1e19 and beyond, and costs of inf would make every choice a tie).
+    float area(std::uint32_t n) const {
+        return root_area_ > 0.0 ? float(box_of(bin_[n]).surface_area() / root_area_) : 1.0f;
+    }
+    bool binary_leaf(std::uint32_t n) const { return bin_[n].is_leaf(); }
+
+    float leaf_cost(std::uint32_t n) const {
+        const std::uint32_t count = count_[n];
+        if (count > costs_.max_leaf && !binary_leaf(n)) return no_cost;
+        const float unit = blocks_ ? costs_.block * float((count + 3) / 4) : costs_.triangle * float(count);
+        return area(n) * unit;
+    }
+    /// The least cost of n's two children in `slots` slots (2 <= slots <= W), and the split.
+    float distribute(std::uint32_t n, int slots, int* left_slots = nullptr) {
+        const std::uint32_t l = bin_[n].index, r = l + 1;
+        float best = no_cost;
+        for (int k = 1; k < slots; ++k) {
+            const float c = cost(l, k) + cost(r, slots - k);
+            if (c < best) best = c, left_slots ? *left_slots = k : 0;
+        }
+        return best;
+    }
+    float wide_cost(std::uint32_t n) { return area(n) * costs_.node + distribute(n, W); }
+    bool as_leaf(std::uint32_t n) { return binary_leaf(n) || leaf_cost(n) <= wide_cost(n); }
+
+    /// Bottom-up (children before parents): each subtree's triangle range and cost(n, 1..W).
+    void compute_costs() {
+        std::vector<std::uint32_t> order;  // pre-order from the root, so its reverse is bottom-up
+        order.reserve(bin_.size());
+        std::vector<std::uint32_t> stack{0};
+        while (!stack.empty()) {
+            const std::uint32_t n = stack.back();
+            stack.pop_back();
+            order.push_back(n);
+            if (!binary_leaf(n)) stack.push_back(bin_[n].index), stack.push_back(bin_[n].index + 1);
+        }
+        root_area_ = box_of(bin_[0]).surface_area();
+        if (!std::isfinite(root_area_)) root_area_ = 0.0;
+        first_.assign(bin_.size(), 0);
+        count_.assign(bin_.size(), 0);
+        cost_.assign(bin_.size() * W, no_cost);
+        for (auto it = order.rbegin(); it != order.rend(); ++it) {
+            const std::uint32_t n = *it;
+            if (binary_leaf(n)) {
+                first_[n] = bin_[n].index;
+                count_[n] = bin_[n].count();
+                const float c = leaf_cost(n);
+                for (int i = 1; i <= W; ++i) cost(n, i) = c;
+                continue;
+            }
+            const std::uint32_t l = bin_[n].index, r = l + 1;
+            BOXWOOD_DCHECK(first_[r] == first_[l] + count_[l]);  // flatten() keeps subtrees contiguous
+            first_[n] = first_[l];
+            count_[n] = count_[l] + count_[r];
+            cost(n, 1) = std::min(leaf_cost(n), wide_cost(n));
+            for (int i = 2; i <= W; ++i) cost(n, i) = std::min(cost(n, i - 1), distribute(n, i));
+        }
+    }
+
+    /// The binary nodes that become the children of the wide node standing for subtree n when it
+    /// gets `slots` slots, in binary-tree order.
+    void gather(std::uint32_t n, int slots, std::uint32_t* kids, int& count) {
+        if (slots == 1 || binary_leaf(n)) {
+            kids[count++] = n;
+            return;
+        }
+        int left_slots = 1;
+        const float split = distribute(n, slots, &left_slots);
+        if (cost(n, slots - 1) <= split) return gather(n, slots - 1, kids, count);
+        gather(bin_[n].index, left_slots, kids, count);
+        gather(bin_[n].index + 1, slots - left_slots, kids, count);
+    }
+
     std::uint32_t new_node() {
         WideNode<W> n;
         for (int i = 0; i < W; ++i) {
@@ -70,51 +166,39 @@ private:
     std::uint32_t emit(std::uint32_t inner) {
         const std::uint32_t me = new_node();
         std::uint32_t kids[W];
-        int n = 2;
-        kids[0] = bin_[inner].index;
-        kids[1] = bin_[inner].index + 1;
-        while (n < W) {
-            int best = -1;
-            double best_area = -1.0;
-            for (int k = 0; k < n; ++k) {
-                if (bin_[kids[k]].is_leaf()) continue;
-                const double area = box_of(bin_[kids[k]]).surface_area();
-                if (area > best_area) best_area = area, best = k;
-            }
-            if (best < 0) break;
-            const std::uint32_t first = bin_[kids[best]].index;
-            for (int k = n; k > best + 1; --k) kids[k] = kids[k - 1];
-            kids[best] = first;
-            kids[best + 1] = first + 1;
-            ++n;
-        }
+        int n = 0;
+        int left_slots = 1;
+        distribute(inner, W, &left_slots);
+        gather(bin_[inner].index, left_slots, kids, n);
+        gather(bin_[inner].index + 1, W - left_slots, kids, n);
         for (int k = 0; k < n; ++k) {
-            const BvhNode& b = bin_[kids[k]];
-            if (b.is_leaf()) {
-                set_child(me, k, kids[k], leaf_ref(b), b.count());
+            const std::uint32_t b = kids[k];
+            if (as_leaf(b)) {
+                set_child(me, k, b, leaf_ref(first_[b], count_[b]), count_[b]);
             } else {
-                const std::uint32_t child = emit(kids[k]);  // may reallocate out_: index, not reference
-                set_child(me, k, kids[k], child, 0);
+                const std::uint32_t child = emit(b);  // may reallocate out_: index, not reference
+                set_child(me, k, b, child, 0);
             }
         }
         return me;
     }
 
-    /// The leaf's first triangle, or (with blocks) its first block, made here.
-    std::uint32_t leaf_ref(const BvhNode& leaf) {
-        if (!blocks_) return leaf.index;
+    /// The leaf of triangles [first, first + count) in leaf order: `first` itself, or (with
+    /// blocks) the index of its first block, made here.
+    std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count) {
+        if (!blocks_) return first;
         const auto first_block = std::uint32_t(blocks_->size());
-        for (std::uint32_t base = 0; base < leaf.count(); base += 4) {
+        for (std::uint32_t base = 0; base < count; base += 4) {
             TriBlock4 b{};
             for (int lane = 0; lane < 4; ++lane) {
                 const std::uint32_t i = base + std::uint32_t(lane);
-                if (i < leaf.count()) {
-                    const Triangle& t = tris_[leaf.index + i];
+                if (i < count) {
+                    const Triangle& t = tris_[first + i];
                     const Vec3* v[3] = {&t.p0, &t.p1, &t.p2};
                     for (int k = 0; k < 3; ++k)
                         for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = (*v[k])[a];
-                    b.tri[lane] = leaf.index + i;
-                    b.prim[lane] = prims_[leaf.index + i];
+                    b.tri[lane] = first + i;
+                    b.prim[lane] = prims_[first + i];
                 } else {
                     b.tri[lane] = b.prim[lane] = invalid_prim;
                 }
@@ -129,6 +213,10 @@ private:
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks_;
     const std::vector<Triangle>& tris_;
     const std::vector<std::uint32_t>& prims_;
+    CollapseCosts costs_;
+    std::vector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
+    std::vector<float> cost_;                    ///< cost(n, slots), W per binary node
+    double root_area_ = 0.0;
 };
 
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
@@ -196,13 +284,14 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     };
     block_leaves_ = isa_ != SimdIsa::scalar;
     auto* blocks = block_leaves_ ? &blocks_ : nullptr;
+    const CollapseCosts costs;
     if (width_ == 4) {
         std::vector<WideNode<4>> wide;
-        Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
+        Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run();
         store(wide);
     } else {
         std::vector<WideNode<8>> wide;
-        Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
+        Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run();
         store(wide);
     }
     built.nodes = {};

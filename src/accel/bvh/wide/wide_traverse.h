@@ -46,7 +46,7 @@ struct ScalarNodeTest {
     static constexpr bool block_leaves = false;  ///< leaves reference triangles(), tested one by one
     struct RayData {
         WideRayBase base;
-        RayData(const WideRayBase& b, const Ray&) : base(b) {}
+        RayData(const WideRayBase& b, const Ray&, const WatertightRay&) : base(b) {}
     };
     /// Bit i set when child i's box is hit within [tmin, tmax]; t_entry[i] its entry.
     [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RayData& rd, float tmin,
@@ -68,6 +68,15 @@ struct ScalarNodeTest {
         return mask;
     }
 };
+
+/// The watertight test's per-ray shear, which the SIMD leaves share with the scalar tester
+/// (computed once per ray: it costs six divisions).
+inline const WatertightRay& watertight_ray(const TriangleTester<TriangleTest::watertight>& t, const Ray&) {
+    return t.w;
+}
+inline WatertightRay watertight_ray(const TriangleTester<TriangleTest::moller_trumbore>&, const Ray& ray) {
+    return WatertightRay(ray);
+}
 
 template <int W, class NodeTest, TriangleTest Test>
 struct WideKernels {
@@ -111,7 +120,7 @@ struct WideKernels {
         }
         const WideNode<W>* nodes = bvh.template nodes<W>();
         const WideRayBase base(ray);
-        const typename NodeTest::RayData rd(base, ray);
+        const typename NodeTest::RayData rd(base, ray, watertight_ray(tester, ray));
         const float tmin = ray.tmin;
         float best_t = ray.tmax;
         Hit hit;
