@@ -254,6 +254,27 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.push_back({{0, 8.8e-44f, -1.0842103e-19f}, 0.0f, {0, 0, 4.591775e-41f}, 1.7e38f});
             out.push_back(std::move(c));
         }
+        {
+            // A sliver with denormal coordinates, 1e-33 thin in y and 1.3e8 long in x (found by
+            // fuzz_ply): the harness's eight rays through the centre of its bounds (with and
+            // without the PLY's unused fourth vertex), plus random rays at it.
+            const Vec3 p0{4.76837158203125e-07f, 2.3509661407392994e-38f, -4.657254581985626e-10f};
+            const Vec3 p1{21648.173828125f, 1.5430185370786298e-33f, 4.591774807899561e-41f};
+            const Vec3 p2{-134217728.0f, 2.7550648847397363e-40f, 8.904753485694528e-07f};
+            Case c{"denormal_sliver", {Triangle{p0, p1, p2}}, {}};
+            BBox with_unused = bounds_of(c.triangles);
+            with_unused.extend(Vec3{3.5f, 1.0f, 0.0f});
+            for (const BBox& box : {bounds_of(c.triangles), with_unused}) {
+                const Vec3 center = (box.lo + box.hi) * 0.5f;
+                for (int i = 0; i < 8; ++i) {
+                    const Vec3 dir{float((i & 1) ? 1 : -1), float((i & 2) ? 0.5f : -0.7f), float((i & 4) ? 0.3f : -1)};
+                    c.rays.push_back({center - dir * 2.0f, 0.0f, dir, infinity});
+                }
+            }
+            auto more = test::random_rays(bounds_of(c.triangles), 200, 43);
+            c.rays.insert(c.rays.end(), more.begin(), more.end());
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;

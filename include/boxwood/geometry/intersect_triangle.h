@@ -2,6 +2,7 @@
 /// \file intersect_triangle.h
 /// Ray-triangle tests. Both report t in units of |d| and barycentrics (u, v) with
 /// p = (1-u-v)*p0 + u*p1 + v*p2, and accept a hit only for t in (tmin-closed) [tmin, tmax].
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -48,6 +49,31 @@ struct WatertightRay {
 
 namespace detail {
 
+/// The largest distance, relative to the hit's own offset from the origin along an axis, by
+/// which an accepted hit may lie outside its triangle's bounding box (see hit_in_triangle_box).
+inline constexpr double box_tolerance = 0x1p-23;
+
+/// Whether the point at `t` lies in the triangle's bounding box, up to box_tolerance * |t d|
+/// per axis; box minus origin and t * d in double (both exact to 2^-53 relative). The float
+/// inside decision is exact for the float-sheared triangle, but on slivers whose length dwarfs
+/// their width by far more than 2^24 (1e8 long, 1e-33 thin: found by fuzz_ply) the shear's
+/// rounding turns the sheared triangle into garbage and "hits" land millions of units away, which
+/// no accelerator's box test would reach. A real hit lies in the box up to double rounding, far
+/// inside the tolerance, and a ray through a shared edge meets a point of both triangles' boxes,
+/// so watertightness is untouched. The slab test's margin (2 gamma(5) of t, about 6 eps left
+/// after its own rounding) covers the 2 eps tolerance, so a box that contains the triangle is
+/// always entered for any hit this accepts.
+inline bool hit_in_triangle_box(const Ray& ray, const Triangle& tri, double t) {
+    for (int a = 0; a < 3; ++a) {
+        const double lo = double(std::min(std::min(tri.p0[a], tri.p1[a]), tri.p2[a])) - double(ray.org[a]);
+        const double hi = double(std::max(std::max(tri.p0[a], tri.p1[a]), tri.p2[a])) - double(ray.org[a]);
+        const double q = t * double(ray.dir[a]);
+        const double tol = box_tolerance * std::fabs(q);
+        if (!(q >= lo - tol && q <= hi + tol)) return false;
+    }
+    return true;
+}
+
 /// The watertight test carried out in double precision from the float inputs: used when float
 /// products overflow (coordinates near 1e19 and beyond) or t cancels badly in float.
 /// With inside_known, the caller has already decided in float that the ray passes inside the
@@ -78,6 +104,7 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
     // depend on the order of the tests (found by fuzz_obj: a 120000-long fan triangle).
     const float t_float = float(t);
     if (!(t_float >= ray.tmin && t_float <= tmax) || !std::isfinite(t_float)) return false;
+    if (!hit_in_triangle_box(ray, tri, t)) return false;
     hit = {t_float, float(ev / det), float(ew / det)};
     return true;
 }

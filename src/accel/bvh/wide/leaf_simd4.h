@@ -25,6 +25,7 @@ struct WatertightRay4 {
     __m128 sx, sy, sz, tmin;
     __m256d dorg[3];         ///< the origin in double, permuted as org
     __m256d dsx, dsy, dsz;   ///< WatertightRay's double shear
+    __m256d axis_org[3], axis_dir[3];  ///< origin and direction in double, unpermuted (box check)
     int kx, ky, kz;
     BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
         : sx(_mm_set1_ps(w.sx)), sy(_mm_set1_ps(w.sy)), sz(_mm_set1_ps(w.sz)), tmin(_mm_set1_ps(ray.tmin)),
@@ -33,7 +34,11 @@ struct WatertightRay4 {
         org[0] = _mm_set1_ps(ray.org[kx]);
         org[1] = _mm_set1_ps(ray.org[ky]);
         org[2] = _mm_set1_ps(ray.org[kz]);
-        for (int i = 0; i < 3; ++i) dorg[i] = _mm256_cvtps_pd(org[i]);
+        for (int i = 0; i < 3; ++i) {
+            dorg[i] = _mm256_cvtps_pd(org[i]);
+            axis_org[i] = _mm256_set1_pd(double(ray.org[i]));
+            axis_dir[i] = _mm256_set1_pd(double(ray.dir[i]));
+        }
     }
 };
 
@@ -60,7 +65,8 @@ struct WatertightRay4 {
     const __m256d det = _mm256_add_pd(_mm256_add_pd(eu, ev), ew);
     const __m256d num =
         _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(eu, az), _mm256_mul_pd(ev, bz)), _mm256_mul_pd(ew, cz));
-    const __m128 tf = _mm256_cvtpd_ps(_mm256_div_pd(num, det));
+    const __m256d td = _mm256_div_pd(num, det);
+    const __m128 tf = _mm256_cvtpd_ps(td);
     const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
     const __m256d det_ok = _mm256_and_pd(_mm256_cmp_pd(det, _mm256_setzero_pd(), _CMP_NEQ_OQ),
                                          _mm256_cmp_pd(_mm256_and_pd(det, abs_mask), _mm256_set1_pd(infinity),
@@ -68,7 +74,20 @@ struct WatertightRay4 {
     const __m128 t_ok = _mm_and_ps(
         _mm_and_ps(_mm_cmp_ps(tf, r.tmin, _CMP_GE_OQ), _mm_cmp_ps(tf, _mm_set1_ps(tmax), _CMP_LE_OQ)),
         _mm_cmp_ps(_mm_andnot_ps(_mm_set1_ps(-0.0f), tf), _mm_set1_ps(infinity), _CMP_LT_OQ));
-    const unsigned ok = lanes & unsigned(_mm256_movemask_pd(det_ok)) & unsigned(_mm_movemask_ps(t_ok));
+    unsigned ok = lanes & unsigned(_mm256_movemask_pd(det_ok)) & unsigned(_mm_movemask_ps(t_ok));
+    if (ok == 0) return 0;
+    // detail::hit_in_triangle_box, the same operations per lane.
+    const __m256d tol_scale = _mm256_set1_pd(detail::box_tolerance);
+    for (int a = 0; a < 3; ++a) {
+        const __m128 p0 = _mm_load_ps(b.p[a]), p1 = _mm_load_ps(b.p[3 + a]), p2 = _mm_load_ps(b.p[6 + a]);
+        const __m256d lo = _mm256_sub_pd(_mm256_cvtps_pd(_mm_min_ps(_mm_min_ps(p0, p1), p2)), r.axis_org[a]);
+        const __m256d hi = _mm256_sub_pd(_mm256_cvtps_pd(_mm_max_ps(_mm_max_ps(p0, p1), p2)), r.axis_org[a]);
+        const __m256d q = _mm256_mul_pd(td, r.axis_dir[a]);
+        const __m256d tol = _mm256_mul_pd(tol_scale, _mm256_and_pd(q, abs_mask));
+        const __m256d inside = _mm256_and_pd(_mm256_cmp_pd(q, _mm256_sub_pd(lo, tol), _CMP_GE_OQ),
+                                             _mm256_cmp_pd(q, _mm256_add_pd(hi, tol), _CMP_LE_OQ));
+        ok &= unsigned(_mm256_movemask_pd(inside));
+    }
     if (ok == 0) return 0;
     _mm_store_ps(t, tf);
     _mm_store_ps(u, _mm256_cvtpd_ps(_mm256_div_pd(ev, det)));
