@@ -42,23 +42,29 @@ struct WatertightRay4 {
     }
 };
 
+/// One vertex of the four lanes of `b` sheared into ray space in double, as
+/// detail::intersect_watertight_double does. (A function, not a lambda: a lambda would not get
+/// the target attribute and would not compile in a portable build.)
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline void shear_double4(const TriBlock4& b, int vertex,
+                                                                    const WatertightRay4& r, __m256d& x, __m256d& y,
+                                                                    __m256d& z) {
+    const __m256d px = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kx]));
+    const __m256d py = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.ky]));
+    const __m256d pz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kz])), r.dorg[2]);
+    x = _mm256_sub_pd(_mm256_sub_pd(px, r.dorg[0]), _mm256_mul_pd(r.dsx, pz));
+    y = _mm256_sub_pd(_mm256_sub_pd(py, r.dorg[1]), _mm256_mul_pd(r.dsy, pz));
+    z = _mm256_mul_pd(r.dsz, pz);
+}
+
 /// detail::intersect_watertight_double(inside_known = true) on the four lanes of `b`: the
 /// lanes (of `lanes`) whose t rounds into [tmin, tmax] and is finite, with t, u, v per lane.
 [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline unsigned watertight_double4(const TriBlock4& b, unsigned lanes,
                                                                              const WatertightRay4& r, float tmax,
                                                                              float* t, float* u, float* v) {
-    auto shear = [&](int vertex, __m256d& x, __m256d& y, __m256d& z) {
-        const __m256d px = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kx]));
-        const __m256d py = _mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.ky]));
-        const __m256d pz = _mm256_sub_pd(_mm256_cvtps_pd(_mm_load_ps(b.p[3 * vertex + r.kz])), r.dorg[2]);
-        x = _mm256_sub_pd(_mm256_sub_pd(px, r.dorg[0]), _mm256_mul_pd(r.dsx, pz));
-        y = _mm256_sub_pd(_mm256_sub_pd(py, r.dorg[1]), _mm256_mul_pd(r.dsy, pz));
-        z = _mm256_mul_pd(r.dsz, pz);
-    };
     __m256d ax, ay, az, bx, by, bz, cx, cy, cz;
-    shear(0, ax, ay, az);
-    shear(1, bx, by, bz);
-    shear(2, cx, cy, cz);
+    shear_double4(b, 0, r, ax, ay, az);
+    shear_double4(b, 1, r, bx, by, bz);
+    shear_double4(b, 2, r, cx, cy, cz);
     const __m256d eu = _mm256_sub_pd(_mm256_mul_pd(cx, by), _mm256_mul_pd(cy, bx));
     const __m256d ev = _mm256_sub_pd(_mm256_mul_pd(ax, cy), _mm256_mul_pd(ay, cx));
     const __m256d ew = _mm256_sub_pd(_mm256_mul_pd(bx, ay), _mm256_mul_pd(by, ax));
