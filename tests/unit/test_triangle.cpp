@@ -1,9 +1,12 @@
 // Ray-triangle tests: watertightness on a closed mesh, barycentrics, t range, -0.0 and
-// axis-parallel directions, huge coordinates, invalid rays.
+// axis-parallel directions, huge coordinates, invalid rays; is_valid_ray against its definition.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <iterator>
 #include <limits>
+#include <random>
 
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/geometry/intersect_triangle.h"
@@ -111,6 +114,45 @@ TEST(Triangle, DoubleFallbackAcceptsATieAtTmax) {
     TriangleHit again;
     EXPECT_TRUE(tester(ray, a, hb.t, again));
     EXPECT_TRUE(tester(ray, b, ha.t, again));
+}
+
+}  // namespace
+}  // namespace boxwood
+
+namespace boxwood {
+namespace {
+
+/// The readable definition that is_valid_ray's bit tricks must match.
+bool valid_by_definition(const Ray& r) {
+    return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && !std::isnan(r.tmin) &&
+           !std::isnan(r.tmax);
+}
+
+TEST(Ray, ValidityMatchesTheDefinition) {
+    const float specials[] = {0.0f,      -0.0f,     1.0f,      -2.5f,     infinity, -infinity,
+                              std::numeric_limits<float>::quiet_NaN(),     -std::numeric_limits<float>::quiet_NaN(),
+                              1e-45f,    -1e-45f,   3.4e38f,   1e-38f};
+    std::mt19937 rng(7);
+    int valid = 0, invalid = 0;
+    for (int i = 0; i < 200000; ++i) {
+        float f[8];
+        for (float& x : f) {
+            if (rng() % 2) {
+                x = specials[rng() % std::size(specials)];
+            } else {
+                const std::uint32_t bits = rng();
+                std::memcpy(&x, &bits, 4);
+            }
+        }
+        Ray r;
+        std::memcpy(&r, f, sizeof r);
+        const bool want = valid_by_definition(r);
+        ASSERT_EQ(is_valid_ray(r), want) << r.org.x << " " << r.org.y << " " << r.org.z << " " << r.tmin << " "
+                                         << r.dir.x << " " << r.dir.y << " " << r.dir.z << " " << r.tmax;
+        (want ? valid : invalid)++;
+    }
+    EXPECT_GT(valid, 1000);  // both outcomes are exercised
+    EXPECT_GT(invalid, 1000);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 /// Rays and hit records, laid out exactly like the binary .rays/.hits files (DESIGN.md s.4).
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "boxwood/core/vec3.h"
@@ -24,9 +25,15 @@ static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
 
 /// False for rays that can never hit: a NaN or infinite origin or direction component, a zero
 /// direction, or a NaN tmin/tmax. Every accelerator answers such rays with a miss.
+/// (On the float bits, without branches: every kernel runs this once per ray.)
 inline bool is_valid_ray(const Ray& r) {
-    return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && r.tmin == r.tmin &&
-           r.tmax == r.tmax;
+    std::uint32_t b[8];  // ox oy oz tmin dx dy dz tmax
+    std::memcpy(b, &r, sizeof b);
+    constexpr std::uint32_t exponent = 0x7F800000u, magnitude = 0x7FFFFFFFu;
+    auto finite = [](std::uint32_t x) { return (x & exponent) != exponent; };
+    auto not_nan = [](std::uint32_t x) { return (x & magnitude) <= exponent; };
+    return finite(b[0]) & finite(b[1]) & finite(b[2]) & finite(b[4]) & finite(b[5]) & finite(b[6]) &
+           (((b[4] | b[5] | b[6]) & magnitude) != 0) & not_nan(b[3]) & not_nan(b[7]);
 }
 
 /// True for valid rays the BVH's fast slab test cannot bound: tmin < 0 (its conservative rounding
