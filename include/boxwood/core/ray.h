@@ -30,10 +30,11 @@ inline bool is_valid_ray(const Ray& r) {
     std::uint32_t b[8];  // ox oy oz tmin dx dy dz tmax
     std::memcpy(b, &r, sizeof b);
     constexpr std::uint32_t exponent = 0x7F800000u, magnitude = 0x7FFFFFFFu;
-    auto finite = [](std::uint32_t x) { return (x & exponent) != exponent; };
-    auto not_nan = [](std::uint32_t x) { return (x & magnitude) <= exponent; };
-    return finite(b[0]) & finite(b[1]) & finite(b[2]) & finite(b[4]) & finite(b[5]) & finite(b[6]) &
-           (((b[4] | b[5] | b[6]) & magnitude) != 0) & not_nan(b[3]) & not_nan(b[7]);
+    auto finite = [](std::uint32_t x) { return unsigned((x & exponent) != exponent); };
+    auto not_nan = [](std::uint32_t x) { return unsigned((x & magnitude) <= exponent); };
+    const unsigned nonzero_dir = unsigned(((b[4] | b[5] | b[6]) & magnitude) != 0);
+    return (finite(b[0]) & finite(b[1]) & finite(b[2]) & finite(b[4]) & finite(b[5]) & finite(b[6]) & nonzero_dir &
+            not_nan(b[3]) & not_nan(b[7])) != 0;
 }
 
 /// True for valid rays the BVH's fast slab test cannot bound: tmin < 0 (its conservative rounding
