@@ -166,17 +166,22 @@ class Scene:
 
     def build(self, accel: str = "bvh", builder: str = "binned-sah", leaf_size: int = 4, *, bins: int = 32,
               order: str = "distance", kernel: str = "iterative", triangle_test: str = "watertight",
-              sah_traversal_cost: float = 1.0, sah_intersection_cost: float = 1.0, threads: int = 0) -> "Scene":
+              sah_traversal_cost: float = 1.0, sah_intersection_cost: float = 1.0, threads: int = 0,
+              **tuning) -> "Scene":
         """Builds (or rebuilds) the accelerator and returns the scene.
 
         accel: one of accel_names(); builder: one of bvh_builder_names() (used by the BVH);
         leaf_size, bins, order (distance, split-axis-sign, centroid-axis), kernel (iterative,
         recursive), triangle_test (watertight, moller-trumbore) and the SAH costs mean what the
         CLI's options of the same names mean (docs/cli.md). threads: build threads, 0 = all cores.
-        Unknown names or out-of-range values raise ValueError with the library's message.
+        tuning: the CLI's per-structure options with underscores: width (--bvh-width: 0 auto,
+        2, 4, 8), isa ("auto", "scalar", "avx2", "avx512"), kd_max_depth, kd_max_references,
+        kd_empty_bonus, grid_lambda, grid_max_resolution, max_references, octree_leaf_size,
+        octree_max_depth. Unknown names or out-of-range values raise ValueError with the
+        library's message.
         """
         self._core.build(accel, builder, leaf_size, bins, order, kernel, triangle_test,
-                         sah_traversal_cost, sah_intersection_cost, _check_threads(threads))
+                         sah_traversal_cost, sah_intersection_cost, _check_threads(threads), tuning)
         return self
 
     def stats(self) -> dict:

@@ -296,6 +296,44 @@ BuildOptions make_options(const std::string& accel, const std::string& builder, 
     return o;
 }
 
+/// The per-structure tuning options of build(), by the names of their BuildOptions fields (the
+/// CLI's --bvh-width, --isa, --kd-max-depth, ... with underscores). Unknown names and wrong
+/// types raise; ranges are checked by BuildOptions::validate.
+void apply_tuning(BuildOptions& o, const nb::dict& tuning) {
+    for (const auto& [key, value] : tuning) {
+        const std::string name = nb::cast<std::string>(key);
+        auto as_int = [&] {
+            if (!nb::isinstance<nb::int_>(value) || nb::isinstance<nb::bool_>(value))
+                throw InvalidArgument(name + ": expected an integer");
+            return nb::cast<int>(value);
+        };
+        auto as_float = [&] {
+            if (!(nb::isinstance<nb::int_>(value) || nb::isinstance<nb::float_>(value)) ||
+                nb::isinstance<nb::bool_>(value))
+                throw InvalidArgument(name + ": expected a number");
+            return nb::cast<float>(value);
+        };
+        if (name == "width") o.width = as_int();
+        else if (name == "isa") {
+            if (!nb::isinstance<nb::str>(value)) throw InvalidArgument("isa: expected a string");
+            o.isa = boxwood::parse_simd_isa(nb::cast<std::string>(value));
+        } else if (name == "kd_max_depth") o.kd_max_depth = as_int();
+        else if (name == "kd_max_references") o.kd_max_references = as_float();
+        else if (name == "kd_empty_bonus") o.kd_empty_bonus = as_float();
+        else if (name == "grid_lambda") o.grid_lambda = as_float();
+        else if (name == "grid_max_resolution") o.grid_max_resolution = as_int();
+        else if (name == "max_references") o.max_references = as_int();
+        else if (name == "octree_leaf_size") o.octree_leaf_size = as_int();
+        else if (name == "octree_max_depth") o.octree_max_depth = as_int();
+        else
+            throw InvalidArgument("unknown build option '" + name +
+                                  "' (expected width, isa, kd_max_depth, kd_max_references, kd_empty_bonus, "
+                                  "grid_lambda, grid_max_resolution, max_references, octree_leaf_size, "
+                                  "octree_max_depth)");
+    }
+    o.validate();
+}
+
 nb::dict stats_dict(const boxwood::AccelStats& s, const BuildOptions& o) {
     nb::dict d;
     d["triangles"] = s.triangles;
@@ -309,6 +347,23 @@ nb::dict stats_dict(const boxwood::AccelStats& s, const BuildOptions& o) {
     d["leaves"] = s.leaves;
     d["max_depth"] = s.max_depth;
     d["bytes"] = s.bytes;
+    // The structure-specific fields `boxwood stats --json` prints, under the same names.
+    if (s.accel == "bvh") {
+        d["width"] = s.width;
+        d["isa"] = s.isa;
+    }
+    if (s.references > 0) d["references"] = s.references;
+    if (s.accel == "kdtree") d["reference_limit_leaves"] = s.reference_limit_leaves;
+    if (s.depth_limit > 0) {
+        d["depth_limit"] = s.depth_limit;
+        d["depth_limit_leaves"] = s.depth_limit_leaves;
+    }
+    if (s.accel == "grid" || s.accel == "octree") {
+        d["reference_cap"] = s.reference_cap;
+        d["capped"] = s.capped;
+        d["empty_leaves"] = s.empty_leaves;
+    }
+    if (s.accel == "grid") d["resolution"] = nb::make_tuple(s.resolution[0], s.resolution[1], s.resolution[2]);
     return d;
 }
 
@@ -507,12 +562,14 @@ NB_MODULE(_boxwood, m) {
         .def("build", [](PyScene& self, const std::string& accel, const std::string& builder, int leaf_size,
                          int bins, const std::string& order, const std::string& kernel,
                          const std::string& triangle_test, float sah_traversal_cost, float sah_intersection_cost,
-                         int threads) {
-                 self.build(make_options(accel, builder, leaf_size, bins, order, kernel, triangle_test,
-                                         sah_traversal_cost, sah_intersection_cost, threads));
+                         int threads, const nb::dict& tuning) {
+                 BuildOptions o = make_options(accel, builder, leaf_size, bins, order, kernel, triangle_test,
+                                               sah_traversal_cost, sah_intersection_cost, threads);
+                 apply_tuning(o, tuning);
+                 self.build(o);
              },
              "accel"_a, "builder"_a, "leaf_size"_a, "bins"_a, "order"_a, "kernel"_a, "triangle_test"_a,
-             "sah_traversal_cost"_a, "sah_intersection_cost"_a, "threads"_a,
+             "sah_traversal_cost"_a, "sah_intersection_cost"_a, "threads"_a, "tuning"_a = nb::dict(),
              "Builds the accelerator (names checked by the library's BuildOptions::validate).")
         .def("stats", [](PyScene& self) {
                  const auto accel = self.accel();

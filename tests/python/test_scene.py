@@ -140,6 +140,32 @@ def test_stats_and_build():
     assert st["builder"] == "median-longest" and st["leaf_size"] == 1 and st["leaves"] == 2
 
 
+def test_tuning_options_reach_the_library(bunny):
+    bunny.build(width=4, isa="scalar")
+    st = bunny.stats()
+    assert st["accel"] == "bvh" and st["width"] == 4 and st["isa"] == "scalar"
+    bunny.build(width=2)
+    assert bunny.stats()["width"] == 2
+    bunny.build(accel="grid", grid_lambda=0.5, grid_max_resolution=8)
+    st = bunny.stats()
+    coarse = st["nodes"]
+    assert max(st["resolution"]) <= 8 and "reference_cap" in st
+    bunny.build(accel="grid", grid_lambda=8.0)
+    assert bunny.stats()["nodes"] > coarse  # the grid's cells follow lambda
+    bunny.build(accel="octree", octree_leaf_size=64, octree_max_depth=3)
+    bunny.build(accel="kdtree", kd_max_depth=4, kd_max_references=2.0, kd_empty_bonus=0.0)
+    assert bunny.stats()["max_depth"] <= 4
+    with pytest.raises(ValueError, match="unknown build option 'wdth'"):
+        bunny.build(wdth=4)
+    with pytest.raises(ValueError, match="unknown ISA .sse9."):
+        bunny.build(isa="sse9")
+    with pytest.raises(ValueError, match="grid_max_resolution: expected an integer"):
+        bunny.build(accel="grid", grid_max_resolution=2.5)
+    with pytest.raises(ValueError, match="width"):
+        bunny.build(width=3)
+    bunny.build()
+
+
 def test_every_accelerator_and_builder_agrees_with_brute_force(bunny):
     o, d = random_rays(bunny, 1000, seed=7)
     bunny.build(accel="brute")
@@ -148,6 +174,7 @@ def test_every_accelerator_and_builder_agrees_with_brute_force(bunny):
     assert (ref.prim >= 0).sum() > 200
     configs = [dict(accel=a) for a in bw.accel_names() if a != "brute"]
     configs += [dict(accel="bvh", builder=b, leaf_size=2) for b in bw.bvh_builder_names()]
+    configs += [dict(accel="bvh", width=w, isa=i) for w in (2, 4, 8) for i in ("scalar", "auto")]
     for cfg in configs:
         bunny.build(**cfg)
         hits = bunny.intersect(o, d)
