@@ -275,6 +275,26 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.insert(c.rays.end(), more.begin(), more.end());
             out.push_back(std::move(c));
         }
+        {
+            // The same kind of input with normal floats (fuzz_glb's BVH disagreed with brute force
+            // on it before hits had to lie in their triangle's box): a triangle 1.6e35 across in x
+            // and z but 2.3e-38 thin in y, three times over, beside a 2x2 quad.
+            const Triangle sliver{{0.0f, 0.0f, 1.0f}, {1.0f, 0.0f, -1.6224153e+35f}, {-1.62244e+35f, 2.2956712e-38f, 2.2779508e-41f}};
+            Case c{"huge_flat_sliver",
+                   {Triangle{{0, 5, 0}, {2, 5, 0}, {2, 7, 0}}, Triangle{{0, 5, 0}, {2, 7, 0}, {0, 7, 0}}, sliver, sliver,
+                    sliver},
+                   {}};
+            const BBox box = bounds_of(c.triangles);
+            const Vec3 center = (box.lo + box.hi) * 0.5f;
+            for (int i = 0; i < 8; ++i) {
+                const Vec3 dir{float((i & 1) ? 1 : -1), float((i & 2) ? 0.5f : -0.7f), float((i & 4) ? 0.3f : -1)};
+                c.rays.push_back({center - dir * 2.0f, 0.0f, dir, infinity});
+            }
+            BBox near_quad{{-1, 4, -1}, {3, 8, 2}};
+            auto more = test::random_rays(near_quad, 200, 44);
+            c.rays.insert(c.rays.end(), more.begin(), more.end());
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;
