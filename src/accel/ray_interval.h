@@ -5,6 +5,7 @@
 /// touches, and the early-out compares with a margin wide enough to absorb the triangle test's
 /// own rounding of t, so that exact ties still resolve to the lowest primitive id.
 #include <cmath>
+#include <limits>
 
 #include "boxwood/core/bbox.h"
 #include "boxwood/core/ray.h"
@@ -39,31 +40,47 @@ inline constexpr float cutoff_margin = 0x1p-9f;
 struct IntervalRay {
     float org[3];
     float dir[3];
-    float inv_dir[3];  ///< 1/dir: +-inf for a zero component (IEEE, no fast-math)
+    /// 1/dir, +-inf for a zero component (IEEE, no fast-math). For a tiny one whose reciprocal
+    /// overflows (|dir| < 2^-128, denormals) +-FLT_MAX instead: (plane - org) * inv_dir then
+    /// keeps the sign of the exact distance but understates its size (see plane_distance).
+    float inv_dir[3];
+    bool overflow[3];  ///< inv_dir was clamped to +-FLT_MAX
 
     explicit IntervalRay(const Ray& ray) {
         for (int a = 0; a < 3; ++a) {
             org[a] = ray.org[a];
             dir[a] = ray.dir[a];
             inv_dir[a] = 1.0f / ray.dir[a];
+            overflow[a] = std::isinf(inv_dir[a]) && ray.dir[a] != 0.0f;
+            if (overflow[a]) inv_dir[a] = std::copysign(std::numeric_limits<float>::max(), inv_dir[a]);
         }
     }
 };
+
+/// Bounds lo <= (plane - org[a]) / dir[a] <= hi of the exact distance to a plane, from its float
+/// estimate t = (plane - org[a]) * inv_dir[a] (NaN for an origin on the plane of a zero
+/// component: the callers' comparisons then ignore it). With a clamped reciprocal the estimate
+/// has the right sign and at most the right size, so the bound away from 0 is infinite.
+[[gnu::always_inline]] inline void plane_distance(float t, const IntervalRay& r, int a, float& lo, float& hi) {
+    lo = widen_down(t);
+    hi = widen_up(t);
+    if (r.overflow[a]) [[unlikely]] {
+        if (t > 0.0f) hi = infinity;
+        if (t < 0.0f) lo = -infinity;
+    }
+}
 
 /// Clips [t0, t1] to the box with widened slab distances. A NaN from 0 * inf (origin on a slab
 /// plane of an axis-parallel ray) is ignored by the comparisons, so it counts as inside.
 /// Returns false when the interval is empty.
 inline bool clip_to_box(const BBox& box, const IntervalRay& r, float& t0, float& t1) {
     for (int a = 0; a < 3; ++a) {
-        float t_near = (box.lo[a] - r.org[a]) * r.inv_dir[a];
-        float t_far = (box.hi[a] - r.org[a]) * r.inv_dir[a];
-        if (std::signbit(r.inv_dir[a])) {
-            const float tmp = t_near;
-            t_near = t_far;
-            t_far = tmp;
-        }
-        t_near = widen_down(t_near);
-        t_far = widen_up(t_far);
+        const bool negative = std::signbit(r.inv_dir[a]);
+        const float near_plane = negative ? box.hi[a] : box.lo[a];
+        const float far_plane = negative ? box.lo[a] : box.hi[a];
+        float lo, hi, t_near, t_far;
+        plane_distance((near_plane - r.org[a]) * r.inv_dir[a], r, a, t_near, hi);
+        plane_distance((far_plane - r.org[a]) * r.inv_dir[a], r, a, lo, t_far);
         t0 = t_near > t0 ? t_near : t0;
         t1 = t_far < t1 ? t_far : t1;
     }

@@ -28,10 +28,7 @@ TEST_P(AccelVsBrute, AgreesRayByRay) {
         options.triangle_test = test;
         for (std::size_t ci = 0; ci < test::accel_cases().size(); ++ci) {
             const test::AccelCase& c = test::accel_cases()[ci];
-            if (test == TriangleTest::moller_trumbore && c.all_must_hit) continue;  // not watertight
-            // Known gap (docs/robustness.md): the space subdivisions and the BIH do not yet handle
-            // direction components whose reciprocal overflows; the BVH does (exact path).
-            if (c.name == "tiny_directions") continue;
+            if (test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only)) continue;  // not watertight
             SCOPED_TRACE(c.name + " " + to_string(test));
             auto accel = build_accel(c.triangles, options);
             const AccelStats stats = accel->stats();

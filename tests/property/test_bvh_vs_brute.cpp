@@ -66,7 +66,7 @@ TEST(BvhVsBruteMollerTrumbore, AgreesOnSoupAndBunny) {
         options.builder = builder;
         options.triangle_test = TriangleTest::moller_trumbore;
         for (std::size_t ci = 0; ci < cases().size(); ++ci) {
-            if (cases()[ci].all_must_hit) continue;  // Moller-Trumbore is not watertight
+            if (cases()[ci].all_must_hit || cases()[ci].watertight_only) continue;  // Moller-Trumbore is not watertight
             SCOPED_TRACE(cases()[ci].name + std::string(" ") + builder);
             check_case(ci, options);
         }

@@ -184,7 +184,7 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
             options.isa = isa;
             options.triangle_test = TriangleTest::moller_trumbore;
             for (std::size_t ci = 0; ci < cases().size(); ++ci) {
-                if (cases()[ci].all_must_hit) continue;  // Moller-Trumbore is not watertight
+                if (cases()[ci].all_must_hit || cases()[ci].watertight_only) continue;  // Moller-Trumbore is not watertight
                 if (cases()[ci].name == "bunny") continue;  // its MT reference costs ~15 s; the binary suite has it
                 SCOPED_TRACE(cases()[ci].name + " w" + std::to_string(width) + " " + to_string(isa));
                 const auto accel = build_accel(cases()[ci].triangles, options);

@@ -254,12 +254,102 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.push_back({{0, 8.8e-44f, -1.0842103e-19f}, 0.0f, {0, 0, 4.591775e-41f}, 1.7e38f});
             out.push_back(std::move(c));
         }
+        {
+            // Tiny (denormal, FLT_MIN-sized), zero and ordinary direction components of both signs
+            // in every mix, origins on or a hair off the quads' planes and on the structures' split
+            // planes (integer coordinates), tmin < 0 on a third: the reciprocal of a tiny component
+            // overflows, and the hits lie at t up to 1e38, some behind the origin. The component
+            // towards the quads' plane is the largest, so the watertight test's t is well
+            // conditioned (it is not for rays nearly in the plane, see docs/robustness.md).
+            Case c{"tiny_mixed", test::axis_aligned_quads(4), {}};
+            c.watertight_only = true;
+            std::mt19937 rng(43);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            const float tiny[] = {1.4e-45f, 4.59e-41f, 2.9e-39f, 3e-39f, 1e-38f, 1.1754944e-38f, 0.0f};
+            const float off[] = {0.0f, 1e-30f, 1e-19f, 1e-7f, 0.01f};
+            const float tmins[] = {-infinity, -3e38f, -1e21f, -1.0f, -0.0f};
+            auto sign = [&] { return rng() % 2 ? 1.0f : -1.0f; };
+            for (int i = 0; i < 1500; ++i) {
+                const int axis = int(rng() % 3);  // towards the z = 0, y = -3 or x = -3 quads
+                const float level = axis == 2 ? 0.0f : -3.0f;
+                Ray r;
+                bool snapped[3];
+                for (int a = 0; a < 3; ++a) {
+                    r.org[a] = 2.0f * float(rng() % 4) + 1.2f * u01(rng) - 0.1f + (a == 2 && axis == 0 ? 0.5f : 0.0f);
+                    snapped[a] = rng() % 4 == 0;
+                    if (snapped[a]) r.org[a] = std::round(r.org[a] * 2.0f) * 0.5f;  // on an edge or split plane
+                }
+                const float side = sign();
+                r.org[axis] = level + side * off[rng() % 5];
+                const float along = rng() % 2 ? tiny[rng() % 6] : 0.1f + u01(rng);
+                for (int a = 0; a < 3; ++a) {
+                    // Strictly below `along`. A tiny component off a plane the origin lies on is
+                    // left out: the triangle tests' float shear underflows there (see
+                    // docs/robustness.md), so they accept hits the exact ray misses.
+                    float other = rng() % 3 && !snapped[a] ? tiny[rng() % 7] : 0.5f * along * u01(rng);
+                    if (!(other < along) || (snapped[a] && rng() % 2)) other = 0.0f;
+                    r.dir[a] = sign() * other;
+                }
+                r.dir[axis] = -side * along;                      // towards the plane
+                if (rng() % 5 == 0) r.dir[axis] = -r.dir[axis];  // away: only a tmin < 0 finds the quad
+                if (rng() % 3 == 0) r.tmin = tmins[rng() % 5];
+                if (rng() % 7 == 0) r.tmax = r.tmin < 0.0f && rng() % 2 ? 0.0f : 1e30f;
+                c.rays.push_back(r);
+            }
+            out.push_back(std::move(c));
+        }
+        {
+            // tmin < 0 through every structure on a real scan, from inside the bunny (the closest
+            // hit is then usually behind the origin) and from its vertices (the triangles of a fan
+            // tie at t = 0; the lowest id must win), with tmax below, at and above 0.
+            const std::vector<Triangle>& bunny = out[0].triangles;
+            Case c{"bunny_negative_tmin", bunny, {}};
+            const BBox box = bounds_of(bunny);
+            std::mt19937 rng(44);
+            std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+            const float tmins[] = {-infinity, -1.0f, -0.02f, -0.0f, 0.0f};
+            const float tmaxs[] = {infinity, 0.05f, 0.0f, -0.0f, -0.01f};
+            std::vector<Ray> rays = test::rays_from_point((box.lo + box.hi) * 0.5f, 300, 45);
+            for (int i = 0; i < 300; ++i) {
+                const Triangle& t = bunny[rng() % bunny.size()];
+                rays.push_back({i % 3 == 0 ? t.p0 : i % 3 == 1 ? t.p1 : t.p2, 0.0f,
+                                {2 * u01(rng) - 1, 2 * u01(rng) - 1, 2 * u01(rng) - 1}, infinity});
+            }
+            for (Ray r : rays) {
+                r.tmin = tmins[rng() % 5];
+                r.tmax = rng() % 2 ? infinity : tmaxs[rng() % 5];
+                c.rays.push_back(r);
+            }
+            out.push_back(std::move(c));
+        }
+        {
+            // tmin < 0 on axis-parallel (+-0.0) and random rays from origins on the quads' planes
+            // and split planes, with empty, point ([0, 0], [-1, -1]) and all-negative ranges.
+            Case c{"negative_tmin_planes", test::axis_aligned_quads(4), {}};
+            std::mt19937 rng(46);
+            const float tmins[] = {-infinity, -100.0f, -1.0f, -1e-30f, -0.0f};
+            const float tmaxs[] = {infinity, 2.0f, 1e-30f, 0.0f, -0.5f, -1.0f};
+            auto rays = test::axis_parallel_rays(bounds_of(c.triangles), 900, 47);
+            auto more = test::random_rays(bounds_of(c.triangles), 600, 48);
+            rays.insert(rays.end(), more.begin(), more.end());
+            for (Ray r : rays) {
+                if (rng() % 2 == 0) r.org = {std::round(r.org.x), std::round(r.org.y), std::round(r.org.z)};
+                r.tmin = tmins[rng() % 5];
+                r.tmax = rng() % 3 ? infinity : tmaxs[rng() % 6];
+                if (rng() % 20 == 0) r.tmin = r.tmax = rng() % 2 ? 0.0f : -1.0f;
+                c.rays.push_back(r);
+            }
+            out.push_back(std::move(c));
+        }
         return out;
     }();
     return all;
 }
 
 namespace {
+
+/// A tmax just below a hit at t (below it also for t <= 0, where t * 0.999 would be above it).
+float just_short_of(float t) { return t > 0.0f ? t * 0.999f : t < 0.0f ? t * 1.001f : -1e-30f; }
 
 /// Brute-force answers per case, computed once.
 struct Reference {
@@ -280,7 +370,7 @@ const Reference& reference(std::size_t case_index, TriangleTest test) {
         ref.hits.push_back(brute.intersect(r));
         ref.occluded.push_back(brute.occluded(r));
         Ray shorter = r;
-        if (ref.hits.back().is_hit()) shorter.tmax = ref.hits.back().t * 0.999f;
+        if (ref.hits.back().is_hit()) shorter.tmax = just_short_of(ref.hits.back().t);
         ref.occluded_short.push_back(brute.occluded(shorter));
     }
     return cache[key] = std::move(ref);
@@ -301,15 +391,17 @@ void check_against_brute(const Accel& bvh, std::size_t ci, TriangleTest test) {
         // Exact agreement: an accelerator visits every cell that could hold a hit at t <= the
         // closest so far (conservative tests) and breaks exact ties by the lowest primitive id,
         // as brute force does, so prim, t, u and v must be bit-identical.
-        bool ok = got.prim == want.prim && (!want.is_hit() || (got.t == want.t && got.u == want.u && got.v == want.v));
-        if (!ok && got.is_hit() == want.is_hit() && want.is_hit() && same_t(got.t, want.t)) ++near_ties;
+        const bool closest_ok =
+            got.prim == want.prim && (!want.is_hit() || (got.t == want.t && got.u == want.u && got.v == want.v));
+        if (!closest_ok && got.is_hit() == want.is_hit() && want.is_hit() && same_t(got.t, want.t)) ++near_ties;
         TraversalCounters counters;
         const Hit counted = bvh.intersect_counted(r, counters);
-        ok = ok && counted.prim == got.prim && counted.t == got.t;
-        ok = ok && bvh.occluded(r) == bool(ref.occluded[i]);
+        const bool counted_ok = counted.prim == got.prim && counted.t == got.t;
+        const bool occluded_ok = bvh.occluded(r) == bool(ref.occluded[i]);
         Ray shorter = r;
-        if (want.is_hit()) shorter.tmax = want.t * 0.999f;
-        ok = ok && bvh.occluded(shorter) == bool(ref.occluded_short[i]);
+        if (want.is_hit()) shorter.tmax = just_short_of(want.t);
+        const bool short_ok = bvh.occluded(shorter) == bool(ref.occluded_short[i]);
+        const bool ok = closest_ok && counted_ok && occluded_ok && short_ok;
         if (c.all_must_hit) {
             EXPECT_TRUE(want.is_hit()) << c.name << " ray " << i << ": brute force let a ray through";
             EXPECT_TRUE(got.is_hit()) << c.name << " ray " << i << ": the accelerator let a ray through";
@@ -317,8 +409,10 @@ void check_against_brute(const Accel& bvh, std::size_t ci, TriangleTest test) {
         hits += want.is_hit();
         if (!ok && ++mismatches <= 5) {
             ADD_FAILURE() << c.name << " ray " << i << " org (" << r.org.x << "," << r.org.y << "," << r.org.z
-                          << ") dir (" << r.dir.x << "," << r.dir.y << "," << r.dir.z << ") want prim "
-                          << want.prim << " t " << want.t << " got prim " << got.prim << " t " << got.t;
+                          << ") dir (" << r.dir.x << "," << r.dir.y << "," << r.dir.z << ") t [" << r.tmin << ", "
+                          << r.tmax << "] want prim " << want.prim << " t " << want.t << " got prim " << got.prim
+                          << " t " << got.t << (closest_ok ? "" : " [closest]") << (counted_ok ? "" : " [counted]")
+                          << (occluded_ok ? "" : " [occluded]") << (short_ok ? "" : " [occluded, shorter tmax]");
         }
     }
     EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " of " << c.rays.size() << " rays differ ("

@@ -15,6 +15,10 @@ struct AccelCase {
     std::vector<Triangle> triangles;
     std::vector<Ray> rays;
     bool all_must_hit = false;  ///< closed mesh: edge/vertex rays and rays from inside
+    /// Rays that start on a box face and leave it at a tiny angle: Moller-Trumbore, which is not
+    /// watertight, can accept a hit a fraction of an ulp outside the triangle (and its box)
+    /// there, which brute force reports and a culling structure cannot see. Watertight only.
+    bool watertight_only = false;
 };
 
 /// Every case, built once: the bunny, random soups, axis-aligned quads hit by axis-parallel

@@ -29,14 +29,6 @@ inline bool is_valid_ray(const Ray& r) {
            r.tmax == r.tmax;
 }
 
-/// True for valid rays the BVH's fast slab test cannot bound: tmin < 0 (its conservative rounding
-/// assumes t >= 0) or a direction component so small (but not zero) that its reciprocal
-/// overflows to infinity. Such rays are rare; the BVH answers them by testing every triangle.
-inline bool needs_exact_traversal(const Ray& r) {
-    auto tiny = [](float d) { return d != 0.0f && std::fabs(d) < 1e-37f; };
-    return r.tmin < 0.0f || tiny(r.dir.x) || tiny(r.dir.y) || tiny(r.dir.z);
-}
-
 /// Closest-hit record: 16 bytes, the layout of a .hits record. On a miss t = +inf and
 /// prim = invalid_prim. Barycentrics: p = (1-u-v)*p0 + u*p1 + v*p2.
 struct Hit {

@@ -245,8 +245,9 @@ bool Bih::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) const 
             const std::uint32_t far_child = negative ? node.child() : node.child() + 1;
             // Where the ray leaves the near slab and enters the far one (NaN: on the plane with a
             // zero direction component, which the comparisons below treat as inside).
-            const float near_exit = interval::widen_up(negative ? t_right : t_left);
-            const float far_entry = interval::widen_down(negative ? t_left : t_right);
+            float lo, hi, near_exit, far_entry;
+            interval::plane_distance(negative ? t_right : t_left, r, a, lo, near_exit);
+            interval::plane_distance(negative ? t_left : t_right, r, a, far_entry, hi);
             const float near_t1 = near_exit < t1 ? near_exit : t1;
             const float far_t0 = far_entry > t0 ? far_entry : t0;
             const bool visit_near = t0 <= near_t1;

@@ -20,9 +20,18 @@ struct Kernels {
     template <bool AnyHit, bool Count>
     static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
         if (!is_valid_ray(s.ray)) return false;  // checked once per ray: kernels need not care
-        if (needs_exact_traversal(s.ray))
-            return bvh::intersect_every_triangle<Test, AnyHit, Count>(b.triangles(), b.prim_ids(), s.ray, s.tester,
-                                                                     s.best_t, s.hit, c);
+        if (!(s.ray.tmin < 0.0f)) return traverse<AnyHit, Count>(b, s, c);  // nearly every ray
+        // The backward half, then the forward half from 0 (ray_box.h, traverse.h).
+        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::backward);
+        const bool found = traverse<AnyHit, Count>(b, s, c);
+        if (!bvh::forward_half_needed<AnyHit>(found, s.best_t)) return found;
+        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::forward);
+        s.box_tmin = 0.0f;
+        return traverse<AnyHit, Count>(b, s, c) || found;
+    }
+    /// One traversal over [s.box_tmin, s.best_t] with s.box_ray.
+    template <bool AnyHit, bool Count>
+    static bool traverse(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
         if constexpr (Kernel == TraversalKernel::iterative)
             return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c);
         else

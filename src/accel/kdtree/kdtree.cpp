@@ -60,9 +60,10 @@ bool KdTree::traverse(const Ray& ray, Hit& hit, TraversalCounters* counters) con
                 // The ray is on `first`'s side for t < ts and on `second`'s for t > ts, whatever
                 // the signs of ts and t (tmin may be negative).
                 const std::uint32_t first = d > 0.0f ? left : right, second = d > 0.0f ? right : left;
-                const float ts = diff * r.inv_dir[a];
-                const float first_t1 = std::min(t1, interval::widen_up(ts));
-                const float second_t0 = std::max(t0, interval::widen_down(ts));
+                float ts_lo, ts_hi;
+                interval::plane_distance(diff * r.inv_dir[a], r, a, ts_lo, ts_hi);
+                const float first_t1 = std::min(t1, ts_hi);
+                const float second_t0 = std::max(t0, ts_lo);
                 const bool visit_first = t0 <= first_t1;
                 const bool visit_second = second_t0 <= t1 && !starts_after(second_t0, best_t);
                 if (visit_first) {

@@ -28,17 +28,29 @@ inline bool first_child_first(const BvhNode& parent, const RayBoxPrecomp& r, flo
     }
 }
 
-/// Closest-hit state shared by both kernels.
+/// Closest-hit state shared by both kernels. The box test's precomputation and where its range
+/// starts change between the halves of a ray with tmin < 0 (forward_half_needed); the closest
+/// hit carries over.
 template <TriangleTest Test>
 struct ClosestHitState {
     const Ray& ray;
     RayBoxPrecomp box_ray;
+    float box_tmin;  ///< box tests cover [box_tmin, best_t]: ray.tmin, or 0 for a forward half after a backward one
     TriangleTester<Test> tester;
     float best_t;
     Hit hit;
 
-    explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), tester(r), best_t(r.tmax) {}
+    explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), box_tmin(r.tmin), tester(r), best_t(r.tmax) {}
 };
+
+/// A ray with tmin < 0 is traversed in two halves (ray_box.h): the backward one from tmin, then
+/// the forward one from 0, both testing triangles against the whole [tmin, best_t]. The second
+/// is skipped when the first found a hit behind the origin (best_t < 0: nothing at t >= 0 can
+/// beat or tie it) or, for an any-hit query, any hit.
+template <bool AnyHit>
+inline bool forward_half_needed(bool found, float best_t) {
+    return !(AnyHit && found) && best_t >= 0.0f;
+}
 
 /// Tests triangles [first, first + count) of the leaf order against the ray, updating the
 /// closest hit (best_t, hit); with AnyHit returns true at the first hit.
@@ -55,19 +67,6 @@ template <TriangleTest Test, bool AnyHit>
         }
     }
     return false;
-}
-
-/// For rays the slab test cannot bound (needs_exact_traversal in core/ray.h: tmin < 0, where its
-/// conservative rounding goes the wrong way, or a direction component whose reciprocal overflows):
-/// every triangle, with the same test and tie rule, so the answer is still brute force's. O(n),
-/// for rare rays; shared by the binary and the wide BVH (both found by fuzz_rays).
-template <TriangleTest Test, bool AnyHit, bool Count>
-inline bool intersect_every_triangle(const std::vector<Triangle>& tris, const std::vector<std::uint32_t>& prim_ids,
-                                     const Ray& ray, const TriangleTester<Test>& tester, float& best_t, Hit& hit,
-                                     TraversalCounters* counters) {
-    if constexpr (Count) counters->triangles_tested += tris.size();
-    return intersect_triangles<Test, AnyHit>(tris.data(), prim_ids.data(), 0, std::uint32_t(tris.size()), ray, tester,
-                                             best_t, hit);
 }
 
 template <TriangleTest Test, bool AnyHit, bool Count>
@@ -87,7 +86,7 @@ bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
     const Triangle* tris = bvh.triangles().data();
     const std::uint32_t* prim_ids = bvh.prim_ids().data();
     const RayBoxPrecomp& r = s.box_ray;
-    const float tmin = s.ray.tmin;
+    const float tmin = s.box_tmin;
     float best_t = s.best_t;
     Hit hit = s.hit;
     std::uint64_t visited = 0, tested = 0;
@@ -165,8 +164,8 @@ bool visit_recursive(const Bvh& bvh, std::uint32_t index, ClosestHitState<Test>&
     if (node.is_leaf()) return intersect_leaf<Test, AnyHit, Count>(bvh, node, s, counters);
     const auto& nodes = bvh.nodes();
     float ta, tb;
-    const bool hit_a = intersect_box(nodes[node.index], s.box_ray, s.ray.tmin, s.best_t, ta);
-    const bool hit_b = intersect_box(nodes[node.index + 1], s.box_ray, s.ray.tmin, s.best_t, tb);
+    const bool hit_a = intersect_box(nodes[node.index], s.box_ray, s.box_tmin, s.best_t, ta);
+    const bool hit_b = intersect_box(nodes[node.index + 1], s.box_ray, s.box_tmin, s.best_t, tb);
     const bool a_first = !hit_b || (hit_a && first_child_first<Order>(node, s.box_ray, ta, tb));
     const std::uint32_t near_child = a_first ? node.index : node.index + 1;
     const std::uint32_t far_child = a_first ? node.index + 1 : node.index;
@@ -184,7 +183,7 @@ bool traverse_recursive(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
     const auto& nodes = bvh.nodes();
     if (nodes.empty()) return false;
     float t_root;
-    if (!intersect_box(nodes[0], s.box_ray, s.ray.tmin, s.best_t, t_root)) return false;
+    if (!intersect_box(nodes[0], s.box_ray, s.box_tmin, s.best_t, t_root)) return false;
     return visit_recursive<Order, Test, AnyHit, Count>(bvh, 0, s, counters);
 }
 

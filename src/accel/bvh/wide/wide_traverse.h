@@ -32,7 +32,7 @@ namespace boxwood::bvh {
 struct WideRayBase {
     RayBoxPrecomp box;
     int near_row[3], far_row[3];
-    explicit WideRayBase(const Ray& ray) : box(ray) {
+    WideRayBase(const Ray& ray, RayHalf half) : box(ray, half) {
         for (int a = 0; a < 3; ++a) {
             near_row[a] = box.negative[a] ? a + 3 : a;
             far_row[a] = box.negative[a] ? a : a + 3;
@@ -98,23 +98,18 @@ struct WideKernels {
         }
     }
 
+    /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
+    /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
     template <bool AnyHit, bool Count>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
-                                                                     TraversalCounters* counters) {
-        if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
-        const TriangleTester<Test> tester(ray);
-        if (needs_exact_traversal(ray)) {
-            float best_t = ray.tmax;
-            const bool any = intersect_every_triangle<Test, AnyHit, Count>(bvh.triangles(), bvh.prim_ids(), ray,
-                                                                          tester, best_t, hit_out, counters);
-            return AnyHit ? any : hit_out.is_hit();
-        }
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk(const WideBvh& bvh, const Ray& ray,
+                                                                      const typename NodeTest::RayData& rd,
+                                                                      const TriangleTester<Test>& tester,
+                                                                      float box_tmin, float& best_t_io, Hit& hit_io,
+                                                                      TraversalCounters* counters) {
         const WideNode<W>* nodes = bvh.template nodes<W>();
-        const WideRayBase base(ray);
-        const typename NodeTest::RayData rd(base, ray);
-        const float tmin = ray.tmin;
-        float best_t = ray.tmax;
-        Hit hit;
+        const float tmin = box_tmin;
+        float best_t = best_t_io;  // locals, so the hot state stays in registers
+        Hit hit = hit_io;
         std::uint64_t visited = 0, tested = 0;
         bool found = false;
 
@@ -196,11 +191,43 @@ struct WideKernels {
             }
             if (found || !next) break;
         }
-        hit_out = hit;
+        best_t_io = best_t;
+        hit_io = hit;
         if constexpr (Count) {
             counters->nodes_visited += visited;
             counters->triangles_tested += tested;
         }
+        return found;
+    }
+
+    /// walk() with the node test's ray data for one half of the ray.
+    template <bool AnyHit, bool Count>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk_half(const WideBvh& bvh, const Ray& ray,
+                                                                           RayHalf half, float box_tmin,
+                                                                           const TriangleTester<Test>& tester,
+                                                                           float& best_t, Hit& hit,
+                                                                           TraversalCounters* counters) {
+        const WideRayBase base(ray, half);
+        const typename NodeTest::RayData rd(base, ray);
+        return walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters);
+    }
+
+    template <bool AnyHit, bool Count>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
+                                                                     TraversalCounters* counters) {
+        if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
+        const TriangleTester<Test> tester(ray);
+        float best_t = ray.tmax;
+        Hit hit;
+        bool found;
+        if (!(ray.tmin < 0.0f)) {  // nearly every ray
+            found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::forward, ray.tmin, tester, best_t, hit, counters);
+        } else {  // the backward half, then the forward half from 0 (ray_box.h, traverse.h)
+            found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::backward, ray.tmin, tester, best_t, hit, counters);
+            if (forward_half_needed<AnyHit>(found, best_t))
+                found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::forward, 0.0f, tester, best_t, hit, counters) || found;
+        }
+        hit_out = hit;
         return found;
     }
 
