@@ -8,7 +8,8 @@
 ///
 /// Exactness: every node test computes, per child, exactly the IEEE operations of
 /// intersect_box() in ray_box.h (same conservative reciprocals, same max/min order), so it
-/// visits the same boxes as the binary kernel would; leaves use the binary kernel's scalar
+/// visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
+/// two halves as in the binary kernel (forward_half_needed); leaves use the binary kernel's scalar
 /// triangle loop (ties to the lowest primitive id); a pushed child is skipped only when its
 /// entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
