@@ -20,22 +20,21 @@ struct Kernels {
     template <bool AnyHit, bool Count>
     static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
         if (!is_valid_ray(s.ray)) return false;  // checked once per ray: kernels need not care
-        if (!(s.ray.tmin < 0.0f)) return traverse<AnyHit, Count>(b, s, c);  // nearly every ray
-        // The backward half, then the forward half from 0 (ray_box.h, traverse.h).
-        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::backward);
-        const bool found = traverse<AnyHit, Count>(b, s, c);
-        if (!bvh::forward_half_needed<AnyHit>(found, s.best_t)) return found;
-        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::forward);
-        s.box_tmin = 0.0f;
-        return traverse<AnyHit, Count>(b, s, c) || found;
-    }
-    /// One traversal over [s.box_tmin, s.best_t] with s.box_ray.
-    template <bool AnyHit, bool Count>
-    static bool traverse(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
-        if constexpr (Kernel == TraversalKernel::iterative)
-            return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c);
-        else
-            return bvh::traverse_recursive<Order, Test, AnyHit, Count>(b, s, c);
+        // tmin >= 0 (nearly every ray): one forward pass with the constructor's precomputation.
+        // tmin < 0: the backward half, then the forward half from 0 (ray_box.h, traverse.h).
+        // One call site, so the kernel is inlined as it was before there were halves.
+        bool backward = s.ray.tmin < 0.0f, found = false;
+        if (backward) s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::backward);
+        for (;;) {
+            if constexpr (Kernel == TraversalKernel::iterative)
+                found = bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c) || found;
+            else
+                found = bvh::traverse_recursive<Order, Test, AnyHit, Count>(b, s, c) || found;
+            if (!backward || !bvh::forward_half_needed<AnyHit>(found, s.best_t)) return found;
+            backward = false;
+            s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::forward);
+            s.box_tmin = 0.0f;
+        }
     }
     static Hit intersect(const Bvh& b, const Ray& ray) {
         ClosestHitState<Test> s(ray);

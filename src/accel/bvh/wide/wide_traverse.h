@@ -201,18 +201,6 @@ struct WideKernels {
         return found;
     }
 
-    /// walk() with the node test's ray data for one half of the ray.
-    template <bool AnyHit, bool Count>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk_half(const WideBvh& bvh, const Ray& ray,
-                                                                           RayHalf half, float box_tmin,
-                                                                           const TriangleTester<Test>& tester,
-                                                                           float& best_t, Hit& hit,
-                                                                           TraversalCounters* counters) {
-        const WideRayBase base(ray, half);
-        const typename NodeTest::RayData rd(base, ray);
-        return walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters);
-    }
-
     template <bool AnyHit, bool Count>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
@@ -220,13 +208,17 @@ struct WideKernels {
         const TriangleTester<Test> tester(ray);
         float best_t = ray.tmax;
         Hit hit;
-        bool found;
-        if (!(ray.tmin < 0.0f)) {  // nearly every ray
-            found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::forward, ray.tmin, tester, best_t, hit, counters);
-        } else {  // the backward half, then the forward half from 0 (ray_box.h, traverse.h)
-            found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::backward, ray.tmin, tester, best_t, hit, counters);
-            if (forward_half_needed<AnyHit>(found, best_t))
-                found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::forward, 0.0f, tester, best_t, hit, counters) || found;
+        // tmin >= 0 (nearly every ray): one forward walk. tmin < 0: the backward half, then the
+        // forward half from 0 (ray_box.h, traverse.h). One copy of the walk either way.
+        bool backward = ray.tmin < 0.0f, found = false;
+        float box_tmin = ray.tmin;
+        for (;;) {
+            const WideRayBase base(ray, backward ? RayHalf::backward : RayHalf::forward);
+            const typename NodeTest::RayData rd(base, ray);
+            found = walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters) || found;
+            if (!backward || !forward_half_needed<AnyHit>(found, best_t)) break;
+            backward = false;
+            box_tmin = 0.0f;
         }
         hit_out = hit;
         return found;
