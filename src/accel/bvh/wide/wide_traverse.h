@@ -8,7 +8,8 @@
 ///
 /// Exactness: every node test computes, per child, exactly the IEEE operations of
 /// intersect_box() in ray_box.h (same conservative reciprocals, same max/min order), so it
-/// visits the same boxes as the binary kernel would; leaves use the binary kernel's scalar
+/// visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
+/// two halves as in the binary kernel (forward_half_needed); leaves use the binary kernel's scalar
 /// triangle loop (ties to the lowest primitive id); a pushed child is skipped only when its
 /// entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
@@ -32,7 +33,7 @@ namespace boxwood::bvh {
 struct WideRayBase {
     RayBoxPrecomp box;
     int near_row[3], far_row[3];
-    explicit WideRayBase(const Ray& ray) : box(ray) {
+    WideRayBase(const Ray& ray, RayHalf half) : box(ray, half) {
         for (int a = 0; a < 3; ++a) {
             near_row[a] = box.negative[a] ? a + 3 : a;
             far_row[a] = box.negative[a] ? a : a + 3;
@@ -107,23 +108,18 @@ struct WideKernels {
         }
     }
 
+    /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
+    /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
     template <bool AnyHit, bool Count>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
-                                                                     TraversalCounters* counters) {
-        if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
-        const TriangleTester<Test> tester(ray);
-        if (needs_exact_traversal(ray)) {
-            float best_t = ray.tmax;
-            const bool any = intersect_every_triangle<Test, AnyHit, Count>(bvh.triangles(), bvh.prim_ids(), ray,
-                                                                          tester, best_t, hit_out, counters);
-            return AnyHit ? any : hit_out.is_hit();
-        }
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk(const WideBvh& bvh, const Ray& ray,
+                                                                      const typename NodeTest::RayData& rd,
+                                                                      const TriangleTester<Test>& tester,
+                                                                      float box_tmin, float& best_t_io, Hit& hit_io,
+                                                                      TraversalCounters* counters) {
         const WideNode<W>* nodes = bvh.template nodes<W>();
-        const WideRayBase base(ray);
-        const typename NodeTest::RayData rd(base, ray, watertight_ray(tester, ray));
-        const float tmin = ray.tmin;
-        float best_t = ray.tmax;
-        Hit hit;
+        const float tmin = box_tmin;
+        float best_t = best_t_io;  // locals, so the hot state stays in registers
+        Hit hit = hit_io;
         std::uint64_t visited = 0, tested = 0;
         bool found = false;
 
@@ -205,11 +201,35 @@ struct WideKernels {
             }
             if (found || !next) break;
         }
-        hit_out = hit;
+        best_t_io = best_t;
+        hit_io = hit;
         if constexpr (Count) {
             counters->nodes_visited += visited;
             counters->triangles_tested += tested;
         }
+        return found;
+    }
+
+    template <bool AnyHit, bool Count>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
+                                                                     TraversalCounters* counters) {
+        if (!is_valid_ray(ray) || bvh.node_count() == 0) return false;
+        const TriangleTester<Test> tester(ray);
+        float best_t = ray.tmax;
+        Hit hit;
+        // tmin >= 0 (nearly every ray): one forward walk. tmin < 0: the backward half, then the
+        // forward half from 0 (ray_box.h, traverse.h). One copy of the walk either way.
+        bool backward = ray.tmin < 0.0f, found = false;
+        float box_tmin = ray.tmin;
+        for (;;) {
+            const WideRayBase base(ray, backward ? RayHalf::backward : RayHalf::forward);
+            const typename NodeTest::RayData rd(base, ray, watertight_ray(tester, ray));
+            found = walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters) || found;
+            if (!backward || !forward_half_needed<AnyHit>(found, best_t)) break;
+            backward = false;
+            box_tmin = 0.0f;
+        }
+        hit_out = hit;
         return found;
     }
 
