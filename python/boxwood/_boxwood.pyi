@@ -20,7 +20,7 @@ class Scene:
         A one-mesh scene from (V, 3) float32 vertices and (F, 3) uint32 faces (C-contiguous). Raises ValueError for non-finite vertices or out-of-range indices.
         """
 
-    def build(self, accel: str, builder: str, leaf_size: int, bins: int, order: str, kernel: str, triangle_test: str, sah_traversal_cost: float, sah_intersection_cost: float, threads: int) -> None:
+    def build(self, accel: str, builder: str, leaf_size: int, bins: int, order: str, kernel: str, triangle_test: str, sah_traversal_cost: float, sah_intersection_cost: float, threads: int, tuning: dict = {}) -> None:
         """
         Builds the accelerator (names checked by the library's BuildOptions::validate).
         """
