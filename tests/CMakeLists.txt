@@ -30,3 +30,6 @@ boxwood_add_test_suite(unit)
 boxwood_add_test_suite(property)
 boxwood_add_test_suite(cli)
 boxwood_add_test_suite(image)
+
+# The sbvh's reference clipping is a private header of the BVH builders.
+target_include_directories(test_split_reference PRIVATE ${PROJECT_SOURCE_DIR}/src/accel/bvh)

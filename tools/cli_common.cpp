@@ -48,7 +48,12 @@ void add_accel_options(CLI::App& app, AccelArgs& args) {
                    "SAH builders also stop when no split beats the leaf. BIH: the same as median")
         ->capture_default_str()
         ->group(accel_group);
-    app.add_option("--bins", args.bins, "Bins per axis for binned-sah (2..256)")
+    app.add_option("--bins", args.bins, "Bins per axis for binned-sah and sbvh (2..256)")
+        ->capture_default_str()
+        ->group(accel_group);
+    app.add_option("--sbvh-budget", args.sbvh_budget,
+                   "sbvh: at most this many leaf references per triangle (1..4); spatial splits stop "
+                   "where a node's share of it is used up")
         ->capture_default_str()
         ->group(accel_group);
     app.add_option("--order", args.order,
@@ -160,6 +165,7 @@ BuildOptions to_build_options(const AccelArgs& args) {
 
     check_field("--leaf-size", args.leaf_size, [&](BuildOptions& o) { o.leaf_size = args.leaf_size; });
     check_field("--bins", args.bins, [&](BuildOptions& o) { o.bins = args.bins; });
+    check_field("--sbvh-budget", args.sbvh_budget, [&](BuildOptions& o) { o.sbvh_budget = args.sbvh_budget; });
     check_field("--sah-traversal-cost", args.sah_traversal_cost,
                 [&](BuildOptions& o) { o.sah_traversal_cost = args.sah_traversal_cost; });
     check_field("--sah-intersection-cost", args.sah_intersection_cost,
@@ -193,6 +199,7 @@ BuildOptions to_build_options(const AccelArgs& args) {
     });
     options.leaf_size = args.leaf_size;
     options.bins = args.bins;
+    options.sbvh_budget = args.sbvh_budget;
     options.sah_traversal_cost = args.sah_traversal_cost;
     options.sah_intersection_cost = args.sah_intersection_cost;
     options.threads = args.threads;

@@ -19,6 +19,7 @@ struct AccelArgs {
     std::string builder = "binned-sah";
     int leaf_size = 4;
     int bins = 32;
+    float sbvh_budget = 1.3f;
     std::string order = "distance";
     std::string kernel = "iterative";
     std::string triangle_test = "watertight";
@@ -37,7 +38,7 @@ struct AccelArgs {
     std::string isa = "auto";
 };
 
-/// Adds --accel, --builder, --leaf-size, --bins, --order, --kernel, --triangle-test,
+/// Adds --accel, --builder, --leaf-size, --bins, --sbvh-budget, --order, --kernel, --triangle-test,
 /// --sah-traversal-cost, --sah-intersection-cost, --threads, --bvh-width, --isa, the kD-tree's
 /// --kd-max-depth, --kd-max-refs and --kd-empty-bonus, and the grid/octree options to `app`.
 void add_accel_options(CLI::App& app, AccelArgs& args);

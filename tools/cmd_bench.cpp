@@ -111,7 +111,10 @@ CLI::App* add_bench_command(CLI::App& app, BenchArgs& args) {
     cmd->add_option("--check-rays", args.check_rays, "Rays per workload checked against brute force (at most)")
         ->capture_default_str();
     cmd->add_option("--leaf-size", args.accel_args.leaf_size, "BVH leaf size")->capture_default_str();
-    cmd->add_option("--bins", args.accel_args.bins, "Bins per axis for binned-sah (2..256)")->capture_default_str();
+    cmd->add_option("--bins", args.accel_args.bins, "Bins per axis for binned-sah and sbvh (2..256)")
+        ->capture_default_str();
+    cmd->add_option("--sbvh-budget", args.accel_args.sbvh_budget, "sbvh: leaf references per triangle cap (1..4)")
+        ->capture_default_str();
     cmd->add_option("--kd-max-depth", args.accel_args.kd_max_depth, "kdtree: depth cap 1..64 (0 = auto)")
         ->capture_default_str();
     cmd->add_option("--kd-max-refs", args.accel_args.kd_max_refs, "kdtree: references per triangle cap (1..1000)")

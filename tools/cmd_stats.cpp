@@ -76,6 +76,7 @@ int run_stats(const StatsArgs& args) {
         j["bytes"] = stats.bytes;
         j["bytes_per_triangle"] = bytes_per_triangle;
         if (stats.references > 0) j["references"] = stats.references;
+        if (stats.builder == "sbvh") j["sbvh_budget"] = options.sbvh_budget;
         if (stats.accel == "kdtree") {
             j["kd_max_depth"] = options.kd_max_depth;
             j["kd_max_refs"] = options.kd_max_references;

@@ -7,6 +7,7 @@ add_library(boxwood_accel STATIC
   bvh/builders/median_split.cpp
   bvh/builders/sweep_sah.cpp
   bvh/builders/binned_sah.cpp
+  bvh/builders/sbvh.cpp
   kdtree/kdtree_build.cpp
   kdtree/kdtree.cpp
   bih/bih.cpp

@@ -41,7 +41,7 @@ void parallel_chunks(std::size_t n, int threads, Body&& body) {
 std::vector<std::string> accel_names() { return {"brute", "bvh", "kdtree", "octree", "grid", "bih"}; }
 
 std::vector<std::string> bvh_builder_names() {
-    return {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
+    return {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"};
 }
 
 TraversalOrder parse_traversal_order(const std::string& name) {
@@ -138,6 +138,8 @@ void BuildOptions::validate() const {
         throw InvalidArgument("leaf size " + std::to_string(leaf_size) + " is out of range (1..1024)");
     if (bins < 2 || bins > 256)
         throw InvalidArgument("bin count " + std::to_string(bins) + " is out of range (2..256)");
+    if (!(sbvh_budget >= 1.0f) || !(sbvh_budget <= 4.0f))
+        throw InvalidArgument("SBVH reference budget must be between 1 and 4 references per triangle");
     if (!(sah_traversal_cost >= 0.0f) || !(sah_traversal_cost < 1e6f))
         throw InvalidArgument("SAH traversal cost must be a finite value >= 0");
     if (!(sah_intersection_cost > 0.0f) || !(sah_intersection_cost < 1e6f))

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "boxwood/accel/accel.h"
 #include "cli_support.h"
 
 namespace boxwood::test {
@@ -118,7 +119,7 @@ TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
             }
         }
     }
-    EXPECT_EQ(builders.size(), 4u);
+    EXPECT_EQ(builders.size(), boxwood::bvh_builder_names().size());
     EXPECT_EQ(orders, (std::set<std::string>{"distance", "split-axis-sign", "centroid-axis"}));
     EXPECT_TRUE(kernels.count("single") && kernels.count("recursive"));
     EXPECT_EQ(threads, (std::set<int>{1, 2}));

@@ -101,7 +101,7 @@ TEST_F(CliRaycast, BvhAgreesWithBruteForce) {
 }
 
 TEST_F(CliRaycast, EveryBuilderAndOrderAgreesWithBruteForce) {
-    for (const char* builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah"})
+    for (const char* builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"})
         for (const char* order : {"distance", "split-axis-sign", "centroid-axis"}) {
             const std::string extra = std::string("--quiet --builder ") + builder + " --order " + order;
             expect_same_hits(*reference_, raycast_hits(rays_path(), path("variant.hits"), extra), extra);

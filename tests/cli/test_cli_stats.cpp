@@ -56,12 +56,15 @@ TEST(CliStats, BuiltInSceneIsDeterministic) {
 }
 
 TEST(CliStats, EveryBuilderOnTheBuiltInScene) {
-    for (const char* builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah"}) {
+    for (const char* builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"}) {
         const nlohmann::json j = stats_json(std::string("--builder ") + builder + " --leaf-size 2");
         expect_contract_fields(j);
         EXPECT_EQ(j.at("builder"), builder);
         EXPECT_EQ(j.at("leaf_size"), 2);
         EXPECT_GT(j.at("leaves").get<int>(), 1) << builder;
+        // Only the sbvh may reference a triangle from several leaves; it reports how often.
+        EXPECT_EQ(j.contains("references"), std::string(builder) == "sbvh") << builder;
+        EXPECT_EQ(j.contains("sbvh_budget"), std::string(builder) == "sbvh") << builder;
     }
 }
 

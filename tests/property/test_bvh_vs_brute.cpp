@@ -24,15 +24,18 @@ using Config = std::tuple<std::string, TraversalOrder, TraversalKernel>;
 
 class BvhVsBrute : public ::testing::TestWithParam<Config> {};
 
-void check_case(std::size_t ci, const BuildOptions& options) {
+/// Returns true when the BVH references some triangle from more than one leaf (sbvh).
+bool check_case(std::size_t ci, const BuildOptions& options) {
     const test::AccelCase& c = cases()[ci];
     Bvh bvh(c.triangles, options);
-    check_structure(bvh, c.triangles, options.leaf_size, options.builder.find("sah") != std::string::npos);
+    check_structure(bvh, c.triangles, options.leaf_size, test::is_sah_builder(options.builder));
     test::check_against_brute(bvh, ci, options.triangle_test);
+    return bvh.stats().references > bvh.stats().triangles - bvh.stats().degenerate;
 }
 
 TEST_P(BvhVsBrute, AgreesRayByRay) {
     auto [builder, order, kernel] = GetParam();
+    int duplicating = 0;  // cases where the sbvh's spatial splits duplicated references
     for (int leaf_size : {1, 4}) {
         BuildOptions options;
         options.builder = builder;
@@ -41,14 +44,18 @@ TEST_P(BvhVsBrute, AgreesRayByRay) {
         options.leaf_size = leaf_size;
         for (std::size_t ci = 0; ci < cases().size(); ++ci) {
             SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
-            check_case(ci, options);
+            duplicating += check_case(ci, options);
         }
+    }
+    // The comparison must cover split references, not only trees an object split would make.
+    if (builder == std::string("sbvh")) {
+        EXPECT_GE(duplicating, int(cases().size()) / 2);  // 17 of 2 x 19 when written
     }
 }
 
 INSTANTIATE_TEST_SUITE_P(
     AllConfigs, BvhVsBrute,
-    ::testing::Combine(::testing::Values("median-alternate", "median-longest", "sweep-sah", "binned-sah"),
+    ::testing::Combine(::testing::Values("median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"),
                        ::testing::Values(TraversalOrder::distance, TraversalOrder::split_axis_sign,
                                          TraversalOrder::centroid_axis),
                        ::testing::Values(TraversalKernel::iterative, TraversalKernel::recursive)),

@@ -36,6 +36,8 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         if (n.is_leaf()) bin_leaves.push_back({n.index, n.count()});
     }
     const AccelStats st = wide.stats();
+    const bool spatial = st.builder == "sbvh";
+    EXPECT_EQ(st.references, binary.stats().references);
     if (binary.nodes().empty()) {
         EXPECT_EQ(wide.node_count(), 0u);
         EXPECT_EQ(st.nodes, 0u);
@@ -90,8 +92,12 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                 }
                 wide_leaves.push_back({first, n.count[i]});
                 ASSERT_LE(std::uint64_t(first) + n.count[i], wide.triangles().size());
-                for (std::uint32_t t = first; t < first + n.count[i]; ++t)
-                    EXPECT_TRUE(box.contains(wide.triangles()[t].bounds()));
+                for (std::uint32_t t = first; t < first + n.count[i]; ++t) {
+                    // sbvh leaves bound parts of triangles (clipped references): they must meet them.
+                    const BBox tb = wide.triangles()[t].bounds();
+                    if (spatial) EXPECT_FALSE((BBox{max(tb.lo, box.lo), min(tb.hi, box.hi)}.is_empty()));
+                    else EXPECT_TRUE(box.contains(tb));
+                }
             } else {
                 inner_kids++;
                 ASSERT_LT(n.child[i], wide.node_count());
@@ -139,7 +145,7 @@ class WideBvhVsBrute : public ::testing::TestWithParam<Config> {};
 TEST_P(WideBvhVsBrute, AgreesRayByRay) {
     auto [width, isa] = GetParam();
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
-    for (const char* builder : {"binned-sah", "median-alternate"}) {
+    for (const char* builder : {"binned-sah", "median-alternate", "sbvh"}) {
         for (int leaf_size : {1, 4}) {
             BuildOptions options;
             options.builder = builder;

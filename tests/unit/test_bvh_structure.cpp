@@ -6,16 +6,19 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <random>
 
 #include "boxwood/accel/bvh/bvh.h"
 #include "boxwood/core/error.h"
+#include "boxwood/io/import.h"
 #include "bvh_checks.h"
 #include "synthetic.h"
+#include "test_support.h"
 
 namespace boxwood {
 namespace {
 
-const char* builders[] = {"median-alternate", "median-longest", "sweep-sah", "binned-sah"};
+const char* builders[] = {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"};
 
 TEST(BvhStructure, EveryBuilderOnSyntheticScenes) {
     std::vector<std::pair<std::string, std::vector<Triangle>>> scenes = {
@@ -50,7 +53,7 @@ TEST(BvhStructure, EveryBuilderOnSyntheticScenes) {
                 options.builder = builder;
                 options.leaf_size = leaf_size;
                 Bvh bvh(tris, options);
-                test::check_structure(bvh, tris, leaf_size, std::string(builder).find("sah") != std::string::npos);
+                test::check_structure(bvh, tris, leaf_size, test::is_sah_builder(builder));
             }
 }
 
@@ -73,16 +76,82 @@ TEST(BvhStructure, SahBuildersBeatMedianOnCost) {
     EXPECT_LT(binned, sweep * 1.05);
 }
 
+/// Long thin triangles across the scene among many small ones: where object splits overlap
+/// and spatial splits pay (architecture's walls, floors and beams).
+std::vector<Triangle> long_triangles_scene(std::size_t small, std::size_t long_count, std::uint32_t seed) {
+    std::vector<Triangle> tris = test::random_soup(small, seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (std::size_t i = 0; i < long_count; ++i) {
+        const Vec3 a{u(rng), u(rng), u(rng)}, b{u(rng), u(rng), u(rng)};
+        const Vec3 d = Vec3{u(rng), u(rng), u(rng)} * 0.01f;
+        tris.push_back({a, b, a + d});
+    }
+    return tris;
+}
+
 TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
-    auto tris = test::random_soup(50000, 24);
-    BuildOptions one;
-    one.threads = 1;
-    BuildOptions all;
-    all.threads = 0;
-    Bvh a(tris, one), b(tris, all);
-    ASSERT_EQ(a.nodes().size(), b.nodes().size());
-    EXPECT_EQ(0, std::memcmp(a.nodes().data(), b.nodes().data(), a.nodes().size() * sizeof(BvhNode)));
-    EXPECT_EQ(a.prim_ids(), b.prim_ids());
+    // Parallel binning and subtree tasks must not change the tree: same nodes, same order.
+    auto soup = test::random_soup(50000, 24);
+    auto long_tris = long_triangles_scene(30000, 3000, 26);
+    for (const char* builder : {"binned-sah", "sbvh"}) {
+        const auto& tris = std::string(builder) == "sbvh" ? long_tris : soup;
+        BuildOptions one;
+        one.builder = builder;
+        one.threads = 1;
+        const Bvh a(tris, one);
+        for (int threads : {2, 3, 0}) {
+            SCOPED_TRACE(std::string(builder) + " threads " + std::to_string(threads));
+            BuildOptions many = one;
+            many.threads = threads;
+            const Bvh b(tris, many);
+            ASSERT_EQ(a.nodes().size(), b.nodes().size());
+            EXPECT_EQ(0, std::memcmp(a.nodes().data(), b.nodes().data(), a.nodes().size() * sizeof(BvhNode)));
+            EXPECT_EQ(a.prim_ids(), b.prim_ids());
+        }
+    }
+}
+
+TEST(BvhStructure, SbvhBeatsSweepSahWhereTrianglesAreLong) {
+    auto cost = [](const std::vector<Triangle>& tris, const char* builder) {
+        BuildOptions o;
+        o.builder = builder;
+        return Bvh(tris, o).stats();
+    };
+    const auto synthetic = long_triangles_scene(20000, 2000, 27);
+    const Scene sibenik = load_scene(test::scene_path("sibenik.obj"));
+    for (const auto& [name, tris] : {std::pair{"synthetic", synthetic}, std::pair{"sibenik", sibenik.triangles()}}) {
+        SCOPED_TRACE(name);
+        const AccelStats sweep = cost(tris, "sweep-sah"), sbvh = cost(tris, "sbvh");
+        // When written: synthetic 0.66x, sibenik 0.88x the sweep's cost (binary trees).
+        EXPECT_LT(sbvh.sah_cost, 0.95 * sweep.sah_cost);
+        const std::uint64_t kept = sbvh.triangles - sbvh.degenerate;
+        EXPECT_GT(sbvh.references, kept);
+        EXPECT_LE(sbvh.references, std::uint64_t(1.3 * double(kept)));
+    }
+}
+
+TEST(BvhStructure, SbvhStaysWithinItsReferenceBudget) {
+    const auto tris = long_triangles_scene(5000, 1000, 28);
+    for (float budget : {1.0f, 1.05f, 1.3f, 2.0f, 4.0f}) {
+        SCOPED_TRACE("budget " + std::to_string(budget));
+        BuildOptions o;
+        o.builder = "sbvh";
+        o.sbvh_budget = budget;
+        const Bvh bvh(tris, o);
+        test::check_structure(bvh, tris, o.leaf_size, true, budget);
+        if (budget == 1.0f) {
+            EXPECT_EQ(bvh.stats().references, tris.size());
+        } else {
+            EXPECT_GT(bvh.stats().references, tris.size());
+        }
+    }
+    BuildOptions bad;
+    bad.builder = "sbvh";
+    for (float budget : {0.99f, 4.01f, std::nanf("")}) {
+        bad.sbvh_budget = budget;
+        EXPECT_THROW(Bvh(tris, bad), InvalidArgument);
+    }
 }
 
 TEST(BvhStructure, RejectsBadOptions) {

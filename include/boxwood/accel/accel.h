@@ -38,9 +38,10 @@ enum class SimdIsa : std::uint8_t {
 /// Everything that selects and tunes an accelerator. Defaults are the documented ones.
 struct BuildOptions {
     std::string accel = "bvh";           ///< brute | bvh | kdtree | octree | grid | bih
-    std::string builder = "binned-sah";  ///< BVH only: median-alternate | median-longest | sweep-sah | binned-sah
+    std::string builder = "binned-sah";  ///< BVH only: median-alternate | median-longest | sweep-sah | binned-sah | sbvh
     int leaf_size = 4;                   ///< BVH median: split while a node holds more; SAH: see docs; BIH too
-    int bins = 32;                       ///< binned-sah: bins per axis (2..256)
+    int bins = 32;                       ///< binned-sah, sbvh: bins per axis (2..256)
+    float sbvh_budget = 1.3f;            ///< sbvh: at most this many leaf references per triangle (1..4)
     float sah_traversal_cost = 1.0f;     ///< SAH cost of one node traversal (build only)
     float sah_intersection_cost = 1.0f;  ///< SAH cost of one triangle test (build only)
     TraversalOrder order = TraversalOrder::distance;

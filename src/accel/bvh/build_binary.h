@@ -15,6 +15,9 @@ struct BinaryBuild {
     std::vector<Triangle> triangles;      ///< in leaf order
     std::vector<std::uint32_t> prim_ids;  ///< prim_ids[i] = primitive id of triangles[i]
     std::uint64_t degenerate = 0;
+    /// Leaf references, duplicates included, for builders that may reference a triangle from
+    /// several leaves (sbvh; AccelStats::references); 0 for the others.
+    std::uint64_t references = 0;
 };
 
 /// Builds with options.builder on options.threads threads (0 = all cores).

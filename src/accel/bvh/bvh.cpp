@@ -81,6 +81,7 @@ bvh::BuildTree run_builder(const bvh::BuildInput& input, const std::string& buil
     if (builder == "median-alternate") return bvh::build_median_split(input, bvh::MedianAxis::alternate);
     if (builder == "median-longest") return bvh::build_median_split(input, bvh::MedianAxis::longest);
     if (builder == "sweep-sah") return bvh::build_sweep_sah(input);
+    if (builder == "sbvh") return bvh::build_sbvh(input);
     return bvh::build_binned_sah(input);
 }
 
@@ -108,6 +109,9 @@ BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions
     input.bins = options.bins;
     input.traversal_cost = options.sah_traversal_cost;
     input.intersection_cost = options.sah_intersection_cost;
+    input.triangles = triangles;
+    input.triangle_of = kept;
+    input.sbvh_budget = options.sbvh_budget;
 
     BuildTree tree;
     if (options.threads > 0) {
@@ -126,6 +130,7 @@ BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions
         out.triangles[i] = triangles[out.prim_ids[i]];
     }
     out.degenerate = triangles.size() - kept.size();
+    if (options.builder == "sbvh") out.references = out.triangles.size();
     return out;
 }
 
@@ -145,6 +150,7 @@ Bvh::Bvh(std::span<const Triangle> triangles, const BuildOptions& options) {
     stats_.builder = options.builder;
     stats_.triangles = triangles.size();
     stats_.degenerate = built.degenerate;
+    stats_.references = built.references;
     stats_.width = 2;
     stats_.isa = "scalar";
     stats_.bytes = nodes_.size() * sizeof(BvhNode) + triangles_.size() * sizeof(Triangle) +

@@ -213,6 +213,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     stats_.builder = options.builder;
     stats_.triangles = triangles.size();
     stats_.degenerate = built.degenerate;
+    stats_.references = built.references;
     stats_.width = width_;
     stats_.isa = to_string(isa_);
     stats_.bytes = node_storage_.size() * sizeof(Line) + triangles_.size() * sizeof(Triangle) +

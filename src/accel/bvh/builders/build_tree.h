@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "boxwood/core/bbox.h"
+#include "boxwood/geometry/triangle.h"
 
 namespace boxwood::bvh {
 
@@ -25,7 +26,8 @@ struct BuildNode {
 };
 
 /// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
-/// permutation of [0, n) such that every leaf's primitives are contiguous.
+/// permutation of [0, n) such that every leaf's primitives are contiguous (sbvh: a primitive
+/// may be listed by several leaves, see build_sbvh).
 struct BuildTree {
     std::vector<BuildNode> nodes;
     std::vector<std::uint32_t> prim_order;
@@ -39,6 +41,11 @@ struct BuildInput {
     int bins = 32;
     float traversal_cost = 1.0f;
     float intersection_cost = 1.0f;
+    /// Spatial splits only (sbvh), which clip the geometry itself: primitive i is
+    /// triangles[triangle_of[i]].
+    std::span<const Triangle> triangles;
+    std::span<const std::uint32_t> triangle_of;
+    float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
 };
 
 /// Past this depth SAH builders split at the median index, so any tree stays under
@@ -60,6 +67,15 @@ BuildTree build_median_split(const BuildInput& input, MedianAxis axis_rule);
 BuildTree build_sweep_sah(const BuildInput& input);
 /// Binned SAH on the centroid bounds; large nodes are binned and split in parallel (oneTBB).
 BuildTree build_binned_sah(const BuildInput& input);
+/// Spatial-split BVH (Stich et al. 2009): binned object splits and binned spatial splits that
+/// clip triangles at the plane, chosen by SAH, within input.sbvh_budget references per
+/// primitive. A primitive may appear in several leaves: prim_order then holds it several times
+/// (and has unused slots between nodes, which no leaf covers).
+BuildTree build_sbvh(const BuildInput& input);
+
+/// sbvh: a spatial split is only tried where the best object split's children overlap by more
+/// than this fraction of the root's surface area (Stich et al.'s alpha).
+inline constexpr double sbvh_alpha = 1e-5;
 
 /// SAH cost of splitting a node of area node_area into (left_area, left_count) and
 /// (right_area, right_count), relative to the node: Ct + Ci * (A_L N_L + A_R N_R) / A.

@@ -1,0 +1,162 @@
+// split_reference (the sbvh's clip of a triangle reference at a plane) must be conservative:
+// every point of the triangle on a side of the plane, inside the reference's box, lies in that
+// side's box. Checked with points computed in long double (64-bit mantissa, far finer than the
+// float boxes) on random, sliver, huge and tiny triangles, and on chains of splits as the
+// builder's binning makes them.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "builders/split_reference.h"
+
+namespace boxwood::bvh {
+namespace {
+
+using Point = std::array<long double, 3>;
+
+bool inside(const BBox& b, const Point& p) {
+    for (int a = 0; a < 3; ++a)
+        if (p[a] < (long double)b.lo[a] || p[a] > (long double)b.hi[a]) return false;
+    return true;
+}
+
+/// Points of the triangle: vertices, the exact crossings of its edges with `pos` on `axis`,
+/// and interior points from fixed and random barycentrics.
+std::vector<Point> sample(const Triangle& t, int axis, float pos, std::mt19937& rng) {
+    const Vec3 v[3] = {t.p0, t.p1, t.p2};
+    std::vector<Point> out;
+    for (const Vec3& p : v) out.push_back({p.x, p.y, p.z});
+    for (int i = 0; i < 3; ++i) {
+        const Vec3& a = v[i];
+        const Vec3& b = v[(i + 1) % 3];
+        const long double va = a[axis], vb = b[axis];
+        if ((va < pos && vb > pos) || (va > pos && vb < pos)) {
+            const long double s = ((long double)pos - va) / (vb - va);
+            Point p;
+            for (int k = 0; k < 3; ++k) p[k] = (long double)a[k] + s * ((long double)b[k] - a[k]);
+            p[axis] = pos;  // the crossing lies on the plane (s rounds; the plane is exact)
+            out.push_back(p);
+        }
+    }
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 20; ++i) {
+        long double x = u(rng), y = u(rng);
+        if (x + y > 1) x = 1 - x, y = 1 - y;
+        Point p;
+        for (int k = 0; k < 3; ++k) p[k] = (1 - x - y) * t.p0[k] + x * t.p1[k] + y * t.p2[k];
+        out.push_back(p);
+    }
+    return out;
+}
+
+/// Checks one split of (tri, box) against the sampled points; returns how many were checked.
+int check_split(const Triangle& tri, const BBox& box, int axis, float pos, std::mt19937& rng) {
+    const auto [left, right] = split_reference(tri, box, axis, pos);
+    if (!left.is_empty()) {
+        EXPECT_TRUE(box.contains(left));
+        EXPECT_LE(left.hi[axis], pos);
+    }
+    if (!right.is_empty()) {
+        EXPECT_TRUE(box.contains(right));
+        EXPECT_GE(right.lo[axis], pos);
+    }
+    int checked = 0;
+    for (const Point& p : sample(tri, axis, pos, rng)) {
+        if (!inside(box, p)) continue;  // not part of this reference
+        if (p[axis] <= pos) {
+            ++checked;
+            EXPECT_TRUE(inside(left, p)) << "left side loses (" << double(p[0]) << "," << double(p[1]) << ","
+                                         << double(p[2]) << ") at axis " << axis << " pos " << pos;
+        }
+        if (p[axis] >= pos) {
+            ++checked;
+            EXPECT_TRUE(inside(right, p)) << "right side loses (" << double(p[0]) << "," << double(p[1]) << ","
+                                          << double(p[2]) << ") at axis " << axis << " pos " << pos;
+        }
+    }
+    return checked;
+}
+
+std::vector<Triangle> triangles(std::mt19937& rng) {
+    std::vector<Triangle> out;
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    auto vec = [&](float scale, Vec3 offset) { return Vec3{u(rng), u(rng), u(rng)} * scale + offset; };
+    for (int i = 0; i < 300; ++i) out.push_back({vec(1, {}), vec(1, {}), vec(1, {})});
+    for (int i = 0; i < 100; ++i) {  // long slivers
+        const Vec3 a = vec(100, {}), d = vec(1e-3f, {});
+        out.push_back({a, -a, -a + d});
+    }
+    for (int i = 0; i < 100; ++i) out.push_back({vec(1e30f, {}), vec(1e30f, {}), vec(1e30f, {})});  // huge
+    for (int i = 0; i < 100; ++i) out.push_back({vec(1e-30f, {}), vec(1e-30f, {}), vec(1e-30f, {})});  // tiny
+    for (int i = 0; i < 100; ++i) {  // far from the origin, small: few float steps across
+        const Vec3 o{1e5f, -3e5f, 7e4f};
+        out.push_back({vec(0.05f, o), vec(0.05f, o), vec(0.05f, o)});
+    }
+    return out;
+}
+
+TEST(SplitReference, ConservativeAtRandomPlanes) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    long checked = 0;
+    for (const Triangle& tri : triangles(rng)) {
+        if (is_degenerate(tri)) continue;
+        const BBox box = tri.bounds();
+        for (int axis = 0; axis < 3; ++axis) {
+            for (int k = 0; k < 5; ++k) {
+                const float pos = box.lo[axis] + u(rng) * (box.hi[axis] - box.lo[axis]);
+                checked += check_split(tri, box, axis, pos, rng);
+            }
+            // Planes through the vertices: a side may be a single point or an edge.
+            for (const Vec3& p : {tri.p0, tri.p1, tri.p2}) checked += check_split(tri, box, axis, p[axis], rng);
+        }
+    }
+    EXPECT_GT(checked, 100000);
+}
+
+TEST(SplitReference, ChainsOfSplitsCoverTheTriangle) {
+    // As the spatial binning does: chop at consecutive planes, each time splitting the rest.
+    std::mt19937 rng(12);
+    long checked = 0;
+    for (const Triangle& tri : triangles(rng)) {
+        if (is_degenerate(tri)) continue;
+        const BBox box = tri.bounds();
+        for (int axis = 0; axis < 3; ++axis) {
+            BBox rest = box;
+            const int bins = 16;
+            for (int b = 1; b < bins && !rest.is_empty(); ++b) {
+                const float pos = float(double(box.lo[axis]) + (double(box.hi[axis]) - box.lo[axis]) * b / bins);
+                if (!(pos > rest.lo[axis])) continue;
+                checked += check_split(tri, rest, axis, pos, rng);
+                rest = split_reference(tri, rest, axis, pos).second;
+            }
+        }
+    }
+    EXPECT_GT(checked, 100000);
+}
+
+TEST(SplitReference, FloatRoundingHelpers) {
+    EXPECT_EQ(float_at_or_below(1.0), 1.0f);
+    EXPECT_EQ(float_at_or_above(1.0), 1.0f);
+    const double x = 1.0 + 1e-12;
+    EXPECT_EQ(float_at_or_below(x), 1.0f);
+    EXPECT_EQ(float_at_or_above(x), std::nextafter(1.0f, 2.0f));
+    EXPECT_EQ(float_at_or_below(-x), -std::nextafter(1.0f, 2.0f));
+    EXPECT_EQ(float_at_or_above(-x), -1.0f);
+    EXPECT_EQ(next_float_down(0.0f), -std::numeric_limits<float>::denorm_min());
+    EXPECT_EQ(next_float_up(0.0f), std::numeric_limits<float>::denorm_min());
+    EXPECT_EQ(next_float_up(-std::numeric_limits<float>::denorm_min()), -0.0f);
+}
+
+TEST(SplitReference, OneSideOnly) {
+    const Triangle tri{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    // The reference's box holds only the part with x >= 0.5: its left part at x = 0.25 is empty.
+    const BBox box{{0.5f, 0, 0}, {1, 0.5f, 0}};
+    const auto [left, right] = split_reference(tri, box, 0, 0.25f);
+    EXPECT_TRUE(left.is_empty());
+    EXPECT_TRUE(right.lo == box.lo && right.hi == box.hi);
+}
+
+}  // namespace
+}  // namespace boxwood::bvh
