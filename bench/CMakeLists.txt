@@ -18,3 +18,8 @@ if(benchmark_FOUND)
 else()
   message(STATUS "Google Benchmark not found: micro_kernels is not built (install libbenchmark-dev)")
 endif()
+
+# build_memory: build ms, Mtris/s and peak heap bytes per triangle of one build (counting
+# operator new), e.g. on a synthetic 10M-triangle scene. A bench, not a test: seconds and GBs.
+add_executable(build_memory build_memory.cpp)
+target_link_libraries(build_memory PRIVATE boxwood_bench_harness boxwood_accel boxwood_io boxwood_warnings)
