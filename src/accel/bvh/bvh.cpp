@@ -1,7 +1,10 @@
 #include "boxwood/accel/bvh/bvh.h"
 
+#include <algorithm>
 #include <chrono>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include "build_binary.h"
@@ -89,48 +92,67 @@ bvh::BuildTree run_builder(const bvh::BuildInput& input, const std::string& buil
 
 namespace bvh {
 
-BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options) {
-    // Keep degenerate triangles out; remember each kept triangle's primitive id.
+namespace {
+
+/// Runs body(i) for i in [0, n) on the current arena's threads (one chunk at a time).
+template <typename Body>
+void parallel_each(std::size_t n, Body&& body) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+    });
+}
+
+BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options) {
+    // Keep degenerate triangles out; remember each kept triangle's primitive id. The test is
+    // the costly part (double precision), so it runs in parallel; the compaction is one pass.
     std::vector<std::uint32_t> kept;
-    kept.reserve(triangles.size());
-    for (std::size_t i = 0; i < triangles.size(); ++i)
-        if (!is_degenerate(triangles[i])) kept.push_back(std::uint32_t(i));
-    std::vector<BBox> boxes(kept.size());
-    std::vector<Vec3> centroids(kept.size());
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-        boxes[i] = triangles[kept[i]].bounds();
-        centroids[i] = boxes[i].center();
+    {
+        std::vector<std::uint8_t> degenerate(triangles.size());
+        parallel_each(triangles.size(), [&](std::size_t i) { degenerate[i] = is_degenerate(triangles[i]); });
+        kept.reserve(triangles.size() - std::size_t(std::count(degenerate.begin(), degenerate.end(), 1)));
+        for (std::size_t i = 0; i < triangles.size(); ++i)
+            if (!degenerate[i]) kept.push_back(std::uint32_t(i));
     }
 
-    BuildInput input;
-    input.boxes = boxes;
-    input.centroids = centroids;
-    input.leaf_size = options.leaf_size;
-    input.bins = options.bins;
-    input.traversal_cost = options.sah_traversal_cost;
-    input.intersection_cost = options.sah_intersection_cost;
-    input.triangles = triangles;
-    input.triangle_of = kept;
-    input.sbvh_budget = options.sbvh_budget;
-
     BuildTree tree;
-    if (options.threads > 0) {
-        tbb::task_arena arena(options.threads);
-        arena.execute([&] { tree = run_builder(input, options.builder); });
-    } else {
+    {
+        // The boxes live only while the builder runs (builders copy what they keep).
+        std::vector<BBox> boxes(kept.size());
+        parallel_each(kept.size(), [&](std::size_t i) { boxes[i] = triangles[kept[i]].bounds(); });
+        BuildInput input;
+        input.boxes = boxes;
+        input.leaf_size = options.leaf_size;
+        input.bins = options.bins;
+        input.traversal_cost = options.sah_traversal_cost;
+        input.intersection_cost = options.sah_intersection_cost;
+        input.triangles = triangles;
+        input.triangle_of = kept;
+        input.sbvh_budget = options.sbvh_budget;
         tree = run_builder(input, options.builder);
     }
     FlatTree flat = flatten(tree);
+    tree = {};  // before the reordered triangles are allocated: the peak is lower
     BinaryBuild out;
     out.nodes = std::move(flat.nodes);
     out.triangles.resize(flat.leaf_order.size());
     out.prim_ids.resize(flat.leaf_order.size());
-    for (std::size_t i = 0; i < flat.leaf_order.size(); ++i) {
+    parallel_each(flat.leaf_order.size(), [&](std::size_t i) {
         out.prim_ids[i] = kept[flat.leaf_order[i]];
         out.triangles[i] = triangles[out.prim_ids[i]];
-    }
+    });
     out.degenerate = triangles.size() - kept.size();
     if (options.builder == "sbvh") out.references = out.triangles.size();
+    return out;
+}
+
+}  // namespace
+
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options) {
+    // Every parallel step of the build (oneTBB) runs in an arena of options.threads threads.
+    if (options.threads <= 0) return build_binary_here(triangles, options);
+    tbb::task_arena arena(options.threads);
+    BinaryBuild out;
+    arena.execute([&] { out = build_binary_here(triangles, options); });
     return out;
 }
 

@@ -22,10 +22,10 @@ BBox box_of(const BvhNode& n) { return {{n.lo[0], n.lo[1], n.lo[2]}, {n.hi[0], n
 FlatTree flatten(const BuildTree& tree) {
     FlatTree flat;
     if (tree.nodes.empty()) return flat;
-    flat.nodes.reserve(tree.nodes.size());
+    flat.nodes.reserve(tree.nodes.size() + 1);  // + the pad (one more would double the array)
     flat.leaf_order.reserve(tree.prim_order.size());
     flat.nodes.push_back(make_node(tree.nodes[0].box));
-    if (!tree.nodes[0].leaf) flat.nodes.push_back(BvhNode{});  // pad: children pairs start at even slots
+    if (!tree.nodes[0].leaf()) flat.nodes.push_back(BvhNode{});  // pad: children pairs start at even slots
     struct Item {
         std::uint32_t build_index, flat_index;
     };
@@ -34,16 +34,16 @@ FlatTree flatten(const BuildTree& tree) {
         const Item item = stack.back();
         stack.pop_back();
         const BuildNode& b = tree.nodes[item.build_index];
-        if (b.leaf) {
-            BOXWOOD_CHECK(b.count > 0 && b.count <= BvhNode::count_mask);
+        if (b.leaf()) {
+            BOXWOOD_CHECK(b.count() <= BvhNode::count_mask);
             flat.nodes[item.flat_index].index = std::uint32_t(flat.leaf_order.size());
-            flat.nodes[item.flat_index].bits = b.count;
-            for (std::uint32_t i = 0; i < b.count; ++i) flat.leaf_order.push_back(tree.prim_order[b.first + i]);
+            flat.nodes[item.flat_index].bits = b.count();
+            for (std::uint32_t i = 0; i < b.count(); ++i) flat.leaf_order.push_back(tree.prim_order[b.first() + i]);
             continue;
         }
         // Children go next to each other so one index addresses both.
-        const BBox& lb = tree.nodes[b.left].box;
-        const BBox& rb = tree.nodes[b.right].box;
+        const BBox& lb = tree.nodes[b.left()].box;
+        const BBox& rb = tree.nodes[b.right()].box;
         const Vec3 lc = lb.center(), rc = rb.center();
         int centroid_axis = 0;
         float best = -1.0f;
@@ -56,9 +56,9 @@ FlatTree flatten(const BuildTree& tree) {
         flat.nodes.push_back(make_node(rb));
         BvhNode& parent = flat.nodes[item.flat_index];
         parent.index = first;
-        parent.bits = BvhNode::inner_bits(b.axis, centroid_axis, lc[centroid_axis] <= rc[centroid_axis]);
-        stack.push_back({b.right, first + 1});
-        stack.push_back({b.left, first});
+        parent.bits = BvhNode::inner_bits(b.axis(), centroid_axis, lc[centroid_axis] <= rc[centroid_axis]);
+        stack.push_back({b.right(), first + 1});
+        stack.push_back({b.left(), first});
     }
     return flat;
 }

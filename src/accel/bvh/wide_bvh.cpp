@@ -33,7 +33,11 @@ public:
     void run() {
         if (bin_.empty()) return;
         out_.reserve(bin_.size() / (W - 1) + 1);  // a wide node stands for up to W - 1 binary inner nodes
-        if (blocks_) blocks_->reserve(tris_.size() / 2 + 1);
+        if (blocks_) {  // exactly: one block per started 4 triangles of each leaf (a guess over-reserved)
+            std::size_t count = 0;
+            for (const BvhNode& b : bin_) count += b.is_leaf() ? (b.count() + 3) / 4 : 0;
+            blocks_->reserve(count);
+        }
         if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
             const std::uint32_t root = new_node();
             set_child(root, 0, 0, leaf_ref(bin_[0]), bin_[0].count());
@@ -199,13 +203,14 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     if (width_ == 4) {
         std::vector<WideNode<4>> wide;
         Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
+        built.nodes = {};  // before store() copies the wide nodes: a lower peak
         store(wide);
     } else {
         std::vector<WideNode<8>> wide;
         Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_).run();
+        built.nodes = {};
         store(wide);
     }
-    built.nodes = {};
 
     stats_.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -43,6 +43,9 @@ inline Float4 operator-(Float4 a, Float4 b) { return Float4(_mm_sub_ps(a.v, b.v)
 inline Float4 operator*(Float4 a, Float4 b) { return Float4(_mm_mul_ps(a.v, b.v)); }
 inline Float4 min(Float4 a, Float4 b) { return Float4(_mm_min_ps(a.v, b.v)); }
 inline Float4 max(Float4 a, Float4 b) { return Float4(_mm_max_ps(a.v, b.v)); }
+/// `a` with lane 3 set to 0.0f (for records that keep an integer's bits in lane 3: arithmetic
+/// on them could meet denormals and their slow path).
+inline Float4 zero_lane3(Float4 a) { return Float4(_mm_blend_ps(a.v, _mm_setzero_ps(), 8)); }
 /// Truncates each lane to int, clamps to [lo, hi], and writes the first three lanes.
 inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
     __m128i i = _mm_cvttps_epi32(a.v);
@@ -64,6 +67,7 @@ BOXWOOD_FLOAT4_LANEWISE(operator*, a.v[k] * b.v[k])
 BOXWOOD_FLOAT4_LANEWISE(min, b.v[k] < a.v[k] ? b.v[k] : a.v[k])
 BOXWOOD_FLOAT4_LANEWISE(max, b.v[k] > a.v[k] ? b.v[k] : a.v[k])
 #undef BOXWOOD_FLOAT4_LANEWISE
+inline Float4 zero_lane3(Float4 a) { return {a.v[0], a.v[1], a.v[2], 0.0f}; }
 inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
     for (int k = 0; k < 3; ++k) out[k] = std::clamp(int(a.v[k]), lo, hi);
 }

@@ -5,6 +5,8 @@
 // the primitive array and the tree is later flattened from the root.
 #include <algorithm>
 #include <atomic>
+#include <bit>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -26,14 +28,25 @@ constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
 constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
 
-/// A primitive's box, centroid and index in one 48-byte record, so binning and partitioning
-/// stream through one contiguous array (the layout Embree's builders use).
+/// A primitive's box and index in one 32-byte record, so binning and partitioning stream
+/// through one contiguous array (Embree's layout): the index rides in lane 3 of `lo_index`.
 struct PrimRef {
-    Float4 lo;        ///< box min (lane 3 unused)
-    Float4 hi;        ///< box max
-    Float4 centroid;  ///< lane 3 holds nothing
-    std::uint32_t index;
+    Float4 lo_index;
+    Float4 hi;  ///< lane 3 is 0
+
+    PrimRef() = default;
+    PrimRef(const BBox& b, std::uint32_t i)
+        : lo_index(b.lo.x, b.lo.y, b.lo.z, std::bit_cast<float>(i)), hi(b.hi.x, b.hi.y, b.hi.z, 0.0f) {}
+    Float4 lo() const { return simd::zero_lane3(lo_index); }
+    /// The box centre, rounded as BBox::center() rounds it (so as the other builders see it).
+    Float4 centroid() const { return (lo() + hi) * Float4(0.5f); }
+    std::uint32_t index() const {
+        std::uint32_t i;
+        std::memcpy(&i, reinterpret_cast<const char*>(&lo_index) + 12, sizeof i);
+        return i;
+    }
 };
+static_assert(sizeof(PrimRef) == 32);
 
 /// Box as two SIMD lanes; the empty box is (+inf, -inf).
 struct Box4 {
@@ -99,17 +112,12 @@ public:
         tree_.prim_order.resize(n);
         if (n == 0) return;
         refs_.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            const BBox& b = in_.boxes[i];
-            const Vec3& c = in_.centroids[i];
-            refs_[i] = {Float4(b.lo.x, b.lo.y, b.lo.z, 0), Float4(b.hi.x, b.hi.y, b.hi.z, 0),
-                        Float4(c.x, c.y, c.z, 0), std::uint32_t(i)};
-        }
+        for (std::size_t i = 0; i < n; ++i) refs_[i] = PrimRef(in_.boxes[i], std::uint32_t(i));
         tree_.nodes.resize(2 * n - 1);  // a full binary tree over n leaves has at most 2n-1 nodes
         next_node_.store(1);
         build_node(0, 0, std::uint32_t(n), 0);
         tree_.nodes.resize(next_node_.load());
-        for (std::size_t i = 0; i < n; ++i) tree_.prim_order[i] = refs_[i].index;
+        for (std::size_t i = 0; i < n; ++i) tree_.prim_order[i] = refs_[i].index();
     }
 
 private:
@@ -117,8 +125,9 @@ private:
     std::pair<Box4, Box4> bounds(std::uint32_t begin, std::uint32_t end) const {
         auto body = [&](const tbb::blocked_range<std::uint32_t>& r, std::pair<Box4, Box4> acc) {
             for (std::uint32_t i = r.begin(); i != r.end(); ++i) {
-                acc.first.extend(refs_[i].lo, refs_[i].hi);
-                acc.second.extend(refs_[i].centroid, refs_[i].centroid);
+                const Float4 c = refs_[i].centroid();
+                acc.first.extend(refs_[i].lo(), refs_[i].hi);
+                acc.second.extend(c, c);
             }
             return acc;
         };
@@ -137,10 +146,11 @@ private:
         auto body = [&](const tbb::blocked_range<std::uint32_t>& r, Binning& acc) {
             for (std::uint32_t i = r.begin(); i != r.end(); ++i) {
                 const PrimRef& ref = refs_[i];
+                const Float4 lo = ref.lo();
                 int b[3];
-                map.map(ref.centroid, b);
+                map.map((lo + ref.hi) * Float4(0.5f), b);
                 for (int a = 0; a < 3; ++a) {
-                    acc.box[a][b[a]].extend(ref.lo, ref.hi);
+                    acc.box[a][b[a]].extend(lo, ref.hi);
                     acc.count[a][b[a]]++;
                 }
             }
@@ -205,10 +215,7 @@ private:
     }
 
     void make_leaf(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end) {
-        BuildNode& node = tree_.nodes[node_index];
-        node.leaf = true;
-        node.first = begin;
-        node.count = end - begin;
+        tree_.nodes[node_index].set_leaf(begin, end - begin);
     }
 
     /// Partitions refs_[begin, end) by `goes_left`, returning the first right index and the
@@ -220,14 +227,16 @@ private:
         std::uint32_t i = begin, j = end;
         for (;;) {
             while (i < j && goes_left(refs[i])) {
-                box[0].extend(refs[i].lo, refs[i].hi);
-                centroids[0].extend(refs[i].centroid, refs[i].centroid);
+                const Float4 c = refs[i].centroid();
+                box[0].extend(refs[i].lo(), refs[i].hi);
+                centroids[0].extend(c, c);
                 ++i;
             }
             while (i < j && !goes_left(refs[j - 1])) {
                 --j;
-                box[1].extend(refs[j].lo, refs[j].hi);
-                centroids[1].extend(refs[j].centroid, refs[j].centroid);
+                const Float4 c = refs[j].centroid();
+                box[1].extend(refs[j].lo(), refs[j].hi);
+                centroids[1].extend(c, c);
             }
             if (i >= j) return i;
             std::swap(refs[i], refs[j - 1]);
@@ -275,7 +284,7 @@ private:
             axis = best.axis;
             const int split_bin = best.bin;
             mid = partition_with_bounds(
-                begin, end, [&](const PrimRef& r) { return map.map(r.centroid, axis) < split_bin; }, child_box,
+                begin, end, [&](const PrimRef& r) { return map.map(r.centroid(), axis) < split_bin; }, child_box,
                 child_centroids);
             bounds_known = true;
         } else {
@@ -284,16 +293,12 @@ private:
             axis = centroid_box.to_bbox().largest_axis();
             mid = begin + count / 2;
             std::nth_element(refs + begin, refs + mid, refs + end, [&](const PrimRef& a, const PrimRef& b) {
-                const float ca = a.centroid[axis], cb = b.centroid[axis];
-                return ca < cb || (ca == cb && a.index < b.index);
+                const float ca = a.centroid()[axis], cb = b.centroid()[axis];
+                return ca < cb || (ca == cb && a.index() < b.index());
             });
         }
         const std::uint32_t left = next_node_.fetch_add(2);
-        BuildNode& node = tree_.nodes[node_index];
-        node.leaf = false;
-        node.axis = std::uint8_t(axis);
-        node.left = left;
-        node.right = left + 1;
+        tree_.nodes[node_index].set_inner(left, axis);
         auto build_left = [&] {
             if (bounds_known) build_node(left, begin, mid, depth + 1, child_box[0], child_centroids[0]);
             else build_node(left, begin, mid, depth + 1);

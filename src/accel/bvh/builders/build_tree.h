@@ -1,8 +1,8 @@
 #pragma once
 /// \file build_tree.h
 /// The plain binary tree every BVH builder emits (the build layout), before flattening into
-/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes and
-/// centroids (as in madmann91/bvh).
+/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes, whose
+/// centres are the centroids (as in madmann91/bvh); only spatial splits see the triangles.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -12,18 +12,34 @@
 
 namespace boxwood::bvh {
 
-/// One node of the build tree. A leaf covers prim_order[first, first + count); an inner node
-/// has two children (indices into BuildTree::nodes). `axis` is the split axis of an inner node:
-/// the left child holds the primitives with the smaller centroids on that axis.
+/// One node of the build tree, 32 bytes (the tree of a 10M-triangle build is large). A leaf
+/// covers prim_order[first(), first() + count()); an inner node has two adjacent children,
+/// left() and right() = left() + 1 (indices into BuildTree::nodes), and a split axis: the left
+/// child holds the primitives with the smaller centroids on that axis.
 struct BuildNode {
     BBox box;
-    std::uint32_t first = 0;
-    std::uint32_t count = 0;
-    std::uint32_t left = 0;
-    std::uint32_t right = 0;
-    std::uint8_t axis = 0;
-    bool leaf = true;
+    std::uint32_t index = 0;  ///< leaf: first primitive; inner: left child
+    std::uint32_t bits = 0;   ///< leaf: count (>= 1) in the low 30 bits; inner: 0 there, axis in bits 30-31
+
+    static constexpr std::uint32_t count_mask = (1u << 30) - 1;
+
+    bool leaf() const { return (bits & count_mask) != 0; }
+    std::uint32_t first() const { return index; }
+    std::uint32_t count() const { return bits & count_mask; }
+    std::uint32_t left() const { return index; }
+    std::uint32_t right() const { return index + 1; }
+    int axis() const { return int(bits >> 30); }
+
+    void set_leaf(std::uint32_t first_prim, std::uint32_t prim_count) {
+        index = first_prim;
+        bits = prim_count;  // builders keep counts far below 2^30 (at most the primitive count)
+    }
+    void set_inner(std::uint32_t left_child, int split_axis) {
+        index = left_child;
+        bits = std::uint32_t(split_axis) << 30;
+    }
 };
+static_assert(sizeof(BuildNode) == 32);
 
 /// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
 /// permutation of [0, n) such that every leaf's primitives are contiguous (sbvh: a primitive
@@ -35,8 +51,7 @@ struct BuildTree {
 
 /// Inputs and knobs shared by the builders.
 struct BuildInput {
-    std::span<const BBox> boxes;      ///< one box per primitive
-    std::span<const Vec3> centroids;  ///< one centroid per primitive
+    std::span<const BBox> boxes;  ///< one box per primitive; its centre is the centroid
     int leaf_size = 4;
     int bins = 32;
     float traversal_cost = 1.0f;
@@ -47,6 +62,12 @@ struct BuildInput {
     std::span<const std::uint32_t> triangle_of;
     float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
 };
+
+/// Primitive i's centroid on `axis`: its box's centre, exactly as BBox::center() rounds it.
+inline float centroid(const BuildInput& in, std::uint32_t i, int axis) {
+    const BBox& b = in.boxes[i];
+    return (b.lo[axis] + b.hi[axis]) * 0.5f;
+}
 
 /// Past this depth SAH builders split at the median index, so any tree stays under
 /// max_tree_depth levels (the traversal stack size) whatever the input.

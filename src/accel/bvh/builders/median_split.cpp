@@ -27,9 +27,7 @@ BuildTree build_median_split(const BuildInput& in, MedianAxis axis_rule) {
         node.box = box;
         const std::uint32_t count = task.end - task.begin;
         if (count <= std::uint32_t(in.leaf_size)) {
-            node.leaf = true;
-            node.first = task.begin;
-            node.count = count;
+            node.set_leaf(task.begin, count);
             continue;
         }
         const int axis = axis_rule == MedianAxis::alternate ? int(task.depth % 3) : box.largest_axis();
@@ -38,17 +36,13 @@ BuildTree build_median_split(const BuildInput& in, MedianAxis axis_rule) {
         // O(n) average: only the median needs to be in place, both halves stay unsorted.
         std::nth_element(order + task.begin, order + mid, order + task.end,
                          [&](std::uint32_t a, std::uint32_t b) {
-                             const float ca = in.centroids[a][axis], cb = in.centroids[b][axis];
+                             const float ca = centroid(in, a, axis), cb = centroid(in, b, axis);
                              return ca < cb || (ca == cb && a < b);
                          });
         const auto left = std::uint32_t(tree.nodes.size());
         tree.nodes.push_back({});
         tree.nodes.push_back({});
-        BuildNode& parent = tree.nodes[task.node];  // re-fetch: push_back may reallocate
-        parent.leaf = false;
-        parent.axis = std::uint8_t(axis);
-        parent.left = left;
-        parent.right = left + 1;
+        tree.nodes[task.node].set_inner(left, axis);  // re-fetch: push_back may reallocate
         stack.push_back({left + 1, mid, task.end, task.depth + 1});
         stack.push_back({left, task.begin, mid, task.depth + 1});
     }

@@ -272,10 +272,7 @@ private:
     }
 
     std::uint32_t make_leaf(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end) {
-        BuildNode& node = tree_.nodes[node_index];
-        node.leaf = true;
-        node.first = begin;
-        node.count = end - begin;
+        tree_.nodes[node_index].set_leaf(begin, end - begin);
         return end;
     }
 
@@ -358,11 +355,7 @@ private:
         }
 
         const std::uint32_t left = next_node_.fetch_add(2);
-        BuildNode& node = tree_.nodes[node_index];
-        node.leaf = false;
-        node.axis = std::uint8_t(axis);
-        node.left = left;
-        node.right = left + 1;
+        tree_.nodes[node_index].set_inner(left, axis);
         if (count >= parallel_task_threshold) {
             std::uint32_t used = 0;
             tbb::parallel_invoke([&] { build_node(left, begin, left_end, right_begin, depth + 1); },

@@ -21,7 +21,7 @@ BuildTree build_sweep_sah(const BuildInput& in) {
         sorted[axis].resize(n);
         for (std::size_t i = 0; i < n; ++i) sorted[axis][i] = std::uint32_t(i);
         std::sort(sorted[axis].begin(), sorted[axis].end(), [&](std::uint32_t a, std::uint32_t b) {
-            const float ca = in.centroids[a][axis], cb = in.centroids[b][axis];
+            const float ca = centroid(in, a, axis), cb = centroid(in, b, axis);
             return ca < cb || (ca == cb && a < b);
         });
     }
@@ -42,12 +42,7 @@ BuildTree build_sweep_sah(const BuildInput& in) {
         BBox box;
         for (std::uint32_t i = task.begin; i < task.end; ++i) box.extend(in.boxes[sorted[0][i]]);
         tree.nodes[task.node].box = box;
-        auto make_leaf = [&] {
-            BuildNode& node = tree.nodes[task.node];
-            node.leaf = true;
-            node.first = task.begin;
-            node.count = count;
-        };
+        auto make_leaf = [&] { tree.nodes[task.node].set_leaf(task.begin, count); };
         // A leaf when the node holds at most leaf_size triangles...
         if (count <= std::uint32_t(std::max(1, in.leaf_size))) {
             make_leaf();
@@ -104,11 +99,7 @@ BuildTree build_sweep_sah(const BuildInput& in) {
         const auto left = std::uint32_t(tree.nodes.size());
         tree.nodes.push_back({});
         tree.nodes.push_back({});
-        BuildNode& parent = tree.nodes[task.node];
-        parent.leaf = false;
-        parent.axis = std::uint8_t(best_axis);
-        parent.left = left;
-        parent.right = left + 1;
+        tree.nodes[task.node].set_inner(left, best_axis);
         stack.push_back({left + 1, best_split, task.end, task.depth + 1});
         stack.push_back({left, task.begin, best_split, task.depth + 1});
     }
