@@ -14,7 +14,9 @@
 #include <limits>
 #include <vector>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/parallel_reduce.h>
 
 #include "builders/build_tree.h"
 #include "builders/split_reference.h"
@@ -28,6 +30,7 @@ constexpr std::uint32_t parallel_task_threshold = 4096;  // build children as ta
 /// Spatial bins per axis (at most; small nodes use fewer). Every straddling reference is
 /// clipped once per plane it crosses, so this sets the build time; 16 is Embree's choice too.
 constexpr int spatial_bins = 16;
+constexpr std::uint32_t parallel_binning_threshold = 1u << 14;  // spatial binning in parallel above this
 
 /// One reference: a primitive and the box of the part of it this reference stands for.
 struct Ref {
@@ -70,7 +73,7 @@ struct CentroidBins {
 /// node's lower face). bin(x) is the last bin whose lower plane is <= x, computed from the
 /// planes themselves so binning and partitioning agree on every coordinate.
 struct SpatialBins {
-    float planes[max_bins + 1];
+    float planes[spatial_bins + 1];
     float lo = 0, inv_width = 0;
     int bins = 0;
     SpatialBins(const BBox& box, int axis, int bin_count) : bins(bin_count) {
@@ -85,6 +88,14 @@ struct SpatialBins {
         while (b + 1 < bins && x >= planes[b + 1]) ++b;
         return b;
     }
+};
+
+/// Spatial bins of one axis: the pieces' boxes, and how many references start (enter) and end
+/// (leave) in each bin.
+struct SpatialBinning {
+    BBox box[spatial_bins];
+    std::uint32_t enter[spatial_bins] = {};
+    std::uint32_t leave[spatial_bins] = {};
 };
 
 class SbvhBuilder {
@@ -156,6 +167,38 @@ private:
         return best;
     }
 
+    /// Chops every reference of refs_[begin, end) at the planes of `sb` it straddles (on axis a)
+    /// and bins the pieces; large nodes in parallel (unions and sums: the same at any split).
+    SpatialBinning bin_spatially(const SpatialBins& sb, int a, std::uint32_t begin, std::uint32_t end) const {
+        auto body = [&](const tbb::blocked_range<std::uint32_t>& range, SpatialBinning acc) {
+            for (std::uint32_t i = range.begin(); i != range.end(); ++i) {
+                const Ref& r = refs_[i];
+                const int first = sb.bin(r.box.lo[a]), last = sb.bin(r.box.hi[a]);
+                acc.enter[first]++;
+                acc.leave[last]++;
+                BBox rest = r.box;
+                for (int b = first; b < last && !rest.is_empty(); ++b) {
+                    const auto [piece, remainder] = split_reference(triangle(r.prim), rest, a, sb.planes[b + 1]);
+                    acc.box[b].extend(piece);
+                    rest = remainder;
+                }
+                acc.box[last].extend(rest);
+            }
+            return acc;
+        };
+        if (end - begin < parallel_binning_threshold) return body({begin, end}, SpatialBinning{});
+        return tbb::parallel_reduce(
+            tbb::blocked_range<std::uint32_t>(begin, end, 4096), SpatialBinning{}, body,
+            [&](SpatialBinning x, const SpatialBinning& y) {
+                for (int b = 0; b < sb.bins; ++b) {
+                    x.box[b].extend(y.box[b]);
+                    x.enter[b] += y.enter[b];
+                    x.leave[b] += y.leave[b];
+                }
+                return x;
+            });
+    }
+
     /// Best plane of the spatial bins over the node's box on all three axes. Each reference is
     /// chopped at every plane it straddles; its pieces extend the bins they fall in, and it
     /// enters the count of its first bin and leaves from its last.
@@ -165,21 +208,10 @@ private:
         for (int a = 0; a < 3; ++a) {
             if (!(node_box.hi[a] > node_box.lo[a])) continue;
             const SpatialBins sb(node_box, a, bins);
-            BBox box[max_bins];
-            std::uint32_t enter[max_bins] = {}, leave[max_bins] = {};
-            for (std::uint32_t i = begin; i < end; ++i) {
-                const Ref& r = refs_[i];
-                const int first = sb.bin(r.box.lo[a]), last = sb.bin(r.box.hi[a]);
-                enter[first]++;
-                leave[last]++;
-                BBox rest = r.box;
-                for (int b = first; b < last && !rest.is_empty(); ++b) {
-                    const auto [piece, remainder] = split_reference(triangle(r.prim), rest, a, sb.planes[b + 1]);
-                    box[b].extend(piece);
-                    rest = remainder;
-                }
-                box[last].extend(rest);
-            }
+            const SpatialBinning binned = bin_spatially(sb, a, begin, end);
+            const BBox* box = binned.box;
+            const std::uint32_t* leave = binned.leave;
+            const std::uint32_t* enter = binned.enter;
             BBox suffix[max_bins];
             std::uint32_t right_count[max_bins];
             BBox acc;
