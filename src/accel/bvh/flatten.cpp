@@ -24,7 +24,7 @@ FlatTree flatten(const BuildTree& tree) {
     if (tree.nodes.empty()) return flat;
     flat.nodes.reserve(tree.nodes.size() + 1);  // + the pad (one more would double the array)
     flat.leaf_order.reserve(tree.prim_order.size());
-    flat.nodes.push_back(make_node(tree.nodes[0].box));
+    flat.nodes.push_back(make_node(tree.nodes[0].box()));
     if (!tree.nodes[0].leaf()) flat.nodes.push_back(BvhNode{});  // pad: children pairs start at even slots
     struct Item {
         std::uint32_t build_index, flat_index;
@@ -42,8 +42,8 @@ FlatTree flatten(const BuildTree& tree) {
             continue;
         }
         // Children go next to each other so one index addresses both.
-        const BBox& lb = tree.nodes[b.left()].box;
-        const BBox& rb = tree.nodes[b.right()].box;
+        const BBox lb = tree.nodes[b.left()].box();
+        const BBox rb = tree.nodes[b.right()].box();
         const Vec3 lc = lb.center(), rc = rb.center();
         int centroid_axis = 0;
         float best = -1.0f;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
@@ -111,13 +112,17 @@ public:
         const std::size_t n = in_.boxes.size();
         tree_.prim_order.resize(n);
         if (n == 0) return;
-        refs_.resize(n);
-        for (std::size_t i = 0; i < n; ++i) refs_[i] = PrimRef(in_.boxes[i], std::uint32_t(i));
+        refs_.resize(n);  // not written by resize: the parallel loop below touches the pages first
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) refs_[i] = PrimRef(in_.boxes[i], std::uint32_t(i));
+        });
         tree_.nodes.resize(2 * n - 1);  // a full binary tree over n leaves has at most 2n-1 nodes
         next_node_.store(1);
         build_node(0, 0, std::uint32_t(n), 0);
         tree_.nodes.resize(next_node_.load());
-        for (std::size_t i = 0; i < n; ++i) tree_.prim_order[i] = refs_[i].index();
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) tree_.prim_order[i] = refs_[i].index();
+        });
     }
 
 private:
@@ -250,7 +255,7 @@ private:
 
     void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth, const Box4 box,
                     const Box4 centroid_box) {
-        tree_.nodes[node_index].box = box.to_bbox();
+        tree_.nodes[node_index].set_box(box.to_bbox());
         const std::uint32_t count = end - begin;
         // A leaf when the node holds at most leaf_size triangles...
         if (count <= std::uint32_t(std::max(1, in_.leaf_size))) return make_leaf(node_index, begin, end);
@@ -317,7 +322,7 @@ private:
 
     const BuildInput& in_;
     BuildTree& tree_;
-    std::vector<PrimRef> refs_;  ///< partitioned in place; a node owns refs_[begin, end)
+    UninitVector<PrimRef> refs_;  ///< partitioned in place; a node owns refs_[begin, end)
     std::atomic<std::uint32_t> next_node_{0};
 };
 

@@ -4,6 +4,9 @@
 /// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes, whose
 /// centres are the centroids (as in madmann91/bvh); only spatial splits see the triangles.
 #include <cstdint>
+#include <memory>
+#include <type_traits>
+#include <utility>
 #include <span>
 #include <vector>
 
@@ -15,14 +18,21 @@ namespace boxwood::bvh {
 /// One node of the build tree, 32 bytes (the tree of a 10M-triangle build is large). A leaf
 /// covers prim_order[first(), first() + count()); an inner node has two adjacent children,
 /// left() and right() = left() + 1 (indices into BuildTree::nodes), and a split axis: the left
-/// child holds the primitives with the smaller centroids on that axis.
+/// child holds the primitives with the smaller centroids on that axis. Trivially constructible,
+/// so a builder can size the array for the worst case (2n - 1 nodes) without writing it: the
+/// pages it never uses are never touched.
 struct BuildNode {
-    BBox box;
-    std::uint32_t index = 0;  ///< leaf: first primitive; inner: left child
-    std::uint32_t bits = 0;   ///< leaf: count (>= 1) in the low 30 bits; inner: 0 there, axis in bits 30-31
+    float lo[3];
+    std::uint32_t index;  ///< leaf: first primitive; inner: left child
+    float hi[3];
+    std::uint32_t bits;   ///< leaf: count (>= 1) in the low 30 bits; inner: 0 there, axis in bits 30-31
 
     static constexpr std::uint32_t count_mask = (1u << 30) - 1;
 
+    BBox box() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
+    void set_box(const BBox& b) {
+        for (int a = 0; a < 3; ++a) lo[a] = b.lo[a], hi[a] = b.hi[a];
+    }
     bool leaf() const { return (bits & count_mask) != 0; }
     std::uint32_t first() const { return index; }
     std::uint32_t count() const { return bits & count_mask; }
@@ -39,13 +49,35 @@ struct BuildNode {
         bits = std::uint32_t(split_axis) << 30;
     }
 };
-static_assert(sizeof(BuildNode) == 32);
+static_assert(sizeof(BuildNode) == 32 && std::is_trivially_default_constructible_v<BuildNode>);
+
+/// An allocator whose resize() default-initialises (leaves trivial types unwritten) instead of
+/// zeroing: for arrays a builder overwrites anyway, so their pages are first touched by the
+/// (parallel) code that fills them, or never.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    using std::allocator<T>::allocator;
+    template <typename U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+template <typename T>
+using UninitVector = std::vector<T, DefaultInitAllocator<T>>;
 
 /// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
 /// permutation of [0, n) such that every leaf's primitives are contiguous (sbvh: a primitive
 /// may be listed by several leaves, see build_sbvh).
 struct BuildTree {
-    std::vector<BuildNode> nodes;
+    UninitVector<BuildNode> nodes;
     std::vector<std::uint32_t> prim_order;
 };
 

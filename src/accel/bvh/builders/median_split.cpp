@@ -24,7 +24,7 @@ BuildTree build_median_split(const BuildInput& in, MedianAxis axis_rule) {
         BBox box;
         for (std::uint32_t i = task.begin; i < task.end; ++i) box.extend(in.boxes[tree.prim_order[i]]);
         BuildNode& node = tree.nodes[task.node];
-        node.box = box;
+        node.set_box(box);
         const std::uint32_t count = task.end - task.begin;
         if (count <= std::uint32_t(in.leaf_size)) {
             node.set_leaf(task.begin, count);

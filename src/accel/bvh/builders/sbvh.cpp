@@ -317,7 +317,7 @@ private:
             box.extend(refs_[i].box);
             centroids.extend(refs_[i].centroid());
         }
-        tree_.nodes[node_index].box = box;
+        tree_.nodes[node_index].set_box(box);
         const std::uint32_t count = end - begin;
         if (count <= std::uint32_t(std::max(1, in_.leaf_size))) return make_leaf(node_index, begin, end);
 

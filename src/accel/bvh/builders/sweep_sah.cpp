@@ -41,7 +41,7 @@ BuildTree build_sweep_sah(const BuildInput& in) {
         const std::uint32_t count = task.end - task.begin;
         BBox box;
         for (std::uint32_t i = task.begin; i < task.end; ++i) box.extend(in.boxes[sorted[0][i]]);
-        tree.nodes[task.node].box = box;
+        tree.nodes[task.node].set_box(box);
         auto make_leaf = [&] { tree.nodes[task.node].set_leaf(task.begin, count); };
         // A leaf when the node holds at most leaf_size triangles...
         if (count <= std::uint32_t(std::max(1, in.leaf_size))) {
