@@ -73,6 +73,8 @@ TEST(CliUsage, OutOfRangeNumbers) {
     expect_usage_error("stats --leaf-size 0", {"--leaf-size", "0"});
     expect_usage_error("stats --leaf-size -3", {"--leaf-size", "-3"});
     expect_usage_error("stats --bins 1", {"--bins", "1"});
+    expect_usage_error("stats --builder sbvh --sbvh-budget 0.5", {"--sbvh-budget", "0.5"});
+    expect_usage_error("stats --builder sbvh --sbvh-budget 5", {"--sbvh-budget", "5"});
     expect_usage_error("stats --threads -1", {"--threads", "-1"});
     expect_usage_error("stats --sah-traversal-cost -1", {"--sah-traversal-cost"});
     expect_usage_error("stats --sah-intersection-cost 0", {"--sah-intersection-cost"});

@@ -105,8 +105,10 @@ public:
     void build() {
         const std::size_t n = in_.boxes.size();
         if (n == 0) return;
-        // At least n slots; floor(budget x n) in all (budget >= 1 is validated).
-        const std::size_t capacity = std::max<std::size_t>(n, std::size_t(double(in_.sbvh_budget) * double(n)));
+        // At least n slots; floor(budget x n) in all (budget >= 1 is validated), and few enough
+        // that node indices (up to 2 x slots) stay 32-bit.
+        const std::size_t capacity = std::max<std::size_t>(
+            n, std::min<std::size_t>(std::size_t(double(in_.sbvh_budget) * double(n)), std::size_t(1) << 31));
         refs_.resize(capacity);
         BBox root;
         for (std::size_t i = 0; i < n; ++i) {
