@@ -274,7 +274,7 @@ TEST_P(ImageRegressionAccel, NormalsAndDepthMatchTheReferences) {
 INSTANTIATE_TEST_SUITE_P(AllStructures, ImageRegressionAccel,
                          ::testing::Values(Combo{"brute", ""}, Combo{"bvh", "median-alternate"},
                                            Combo{"bvh", "median-longest"}, Combo{"bvh", "sweep-sah"},
-                                           Combo{"bvh", "binned-sah"}),
+                                           Combo{"bvh", "binned-sah"}, Combo{"bvh", "sbvh"}),
                          [](const ::testing::TestParamInfo<Combo>& info) {
                              std::string name = std::string(info.param.accel) + "_" + info.param.builder;
                              for (char& c : name)
