@@ -9,6 +9,7 @@
 #include <random>
 
 #include "boxwood/accel/bvh/bvh.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/error.h"
 #include "boxwood/io/import.h"
 #include "bvh_checks.h"
@@ -108,6 +109,15 @@ TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
             ASSERT_EQ(a.nodes().size(), b.nodes().size());
             EXPECT_EQ(0, std::memcmp(a.nodes().data(), b.nodes().data(), a.nodes().size() * sizeof(BvhNode)));
             EXPECT_EQ(a.prim_ids(), b.prim_ids());
+            // And so the default 8-wide BVH collapsed from it, blocks included.
+            if (threads != 2) continue;
+            BuildOptions wide_one = one, wide_many = many;
+            wide_one.width = wide_many.width = 8;
+            const WideBvh wa(tris, wide_one), wb(tris, wide_many);
+            ASSERT_EQ(wa.node_count(), wb.node_count());
+            EXPECT_EQ(0, std::memcmp(wa.nodes<8>(), wb.nodes<8>(), wa.node_count() * sizeof(WideNode<8>)));
+            ASSERT_EQ(wa.block_count(), wb.block_count());
+            EXPECT_EQ(0, std::memcmp(wa.blocks(), wb.blocks(), wa.block_count() * sizeof(TriBlock4)));
         }
     }
 }
