@@ -147,6 +147,9 @@ TEST_P(WideBvhVsBrute, AgreesRayByRay) {
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
     for (const char* builder : {"binned-sah", "median-alternate", "sbvh"}) {
         for (int leaf_size : {1, 4}) {
+            // sbvh: leaf size 1 only (the most spatial splits), to keep the suite's time; the
+            // binary suite runs it at both sizes with every order and kernel.
+            if (builder == std::string("sbvh") && leaf_size != 1) continue;
             BuildOptions options;
             options.builder = builder;
             options.width = width;
