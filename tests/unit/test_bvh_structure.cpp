@@ -133,7 +133,7 @@ TEST(BvhStructure, SbvhBeatsSweepSahWhereTrianglesAreLong) {
     for (const auto& [name, tris] : {std::pair{"synthetic", synthetic}, std::pair{"sibenik", sibenik.triangles()}}) {
         SCOPED_TRACE(name);
         const AccelStats sweep = cost(tris, "sweep-sah"), sbvh = cost(tris, "sbvh");
-        // When written: synthetic 0.66x, sibenik 0.88x the sweep's cost (binary trees).
+        // When written: synthetic 0.66x, sibenik 0.84x the sweep's cost (binary trees).
         EXPECT_LT(sbvh.sah_cost, 0.95 * sweep.sah_cost);
         const std::uint64_t kept = sbvh.triangles - sbvh.degenerate;
         EXPECT_GT(sbvh.references, kept);
