@@ -5,9 +5,9 @@
 /// centres are the centroids (as in madmann91/bvh); only spatial splits see the triangles.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <type_traits>
 #include <utility>
-#include <span>
 #include <vector>
 
 #include "boxwood/core/bbox.h"
