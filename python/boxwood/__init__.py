@@ -177,7 +177,7 @@ class Scene:
         tuning: the CLI's per-structure options with underscores: width (--bvh-width: 0 auto,
         2, 4, 8), isa ("auto", "scalar", "avx2", "avx512"), kd_max_depth, kd_max_references,
         kd_empty_bonus, grid_lambda, grid_max_resolution, max_references, octree_leaf_size,
-        octree_max_depth. Unknown names or out-of-range values raise ValueError with the
+        octree_max_depth, sbvh_budget. Unknown names or out-of-range values raise ValueError with the
         library's message.
         """
         self._core.build(accel, builder, leaf_size, bins, order, kernel, triangle_test,

@@ -325,11 +325,12 @@ void apply_tuning(BuildOptions& o, const nb::dict& tuning) {
         else if (name == "max_references") o.max_references = as_int();
         else if (name == "octree_leaf_size") o.octree_leaf_size = as_int();
         else if (name == "octree_max_depth") o.octree_max_depth = as_int();
+        else if (name == "sbvh_budget") o.sbvh_budget = as_float();
         else
             throw InvalidArgument("unknown build option '" + name +
                                   "' (expected width, isa, kd_max_depth, kd_max_references, kd_empty_bonus, "
                                   "grid_lambda, grid_max_resolution, max_references, octree_leaf_size, "
-                                  "octree_max_depth)");
+                                  "octree_max_depth, sbvh_budget)");
     }
     o.validate();
 }

@@ -153,6 +153,8 @@ def test_tuning_options_reach_the_library(bunny):
     bunny.build(accel="grid", grid_lambda=8.0)
     assert bunny.stats()["nodes"] > coarse  # the grid's cells follow lambda
     bunny.build(accel="octree", octree_leaf_size=64, octree_max_depth=3)
+    bunny.build(builder="sbvh", sbvh_budget=1.1)
+    assert bunny.stats()["references"] <= 1.1 * bunny.stats()["triangles"]
     bunny.build(accel="kdtree", kd_max_depth=4, kd_max_references=2.0, kd_empty_bonus=0.0)
     assert bunny.stats()["max_depth"] <= 4
     with pytest.raises(ValueError, match="unknown build option 'wdth'"):

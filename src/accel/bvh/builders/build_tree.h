@@ -1,45 +1,105 @@
 #pragma once
 /// \file build_tree.h
 /// The plain binary tree every BVH builder emits (the build layout), before flattening into
-/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes and
-/// centroids (as in madmann91/bvh).
+/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes, whose
+/// centres are the centroids (as in madmann91/bvh); only spatial splits see the triangles.
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "boxwood/core/bbox.h"
+#include "boxwood/geometry/triangle.h"
 
 namespace boxwood::bvh {
 
-/// One node of the build tree. A leaf covers prim_order[first, first + count); an inner node
-/// has two children (indices into BuildTree::nodes). `axis` is the split axis of an inner node:
-/// the left child holds the primitives with the smaller centroids on that axis.
+/// One node of the build tree, 32 bytes (the tree of a 10M-triangle build is large). A leaf
+/// covers prim_order[first(), first() + count()); an inner node has two adjacent children,
+/// left() and right() = left() + 1 (indices into BuildTree::nodes), and a split axis: the left
+/// child holds the primitives with the smaller centroids on that axis. Trivially constructible,
+/// so a builder can size the array for the worst case (2n - 1 nodes) without writing it: the
+/// pages it never uses are never touched.
 struct BuildNode {
-    BBox box;
-    std::uint32_t first = 0;
-    std::uint32_t count = 0;
-    std::uint32_t left = 0;
-    std::uint32_t right = 0;
-    std::uint8_t axis = 0;
-    bool leaf = true;
+    float lo[3];
+    std::uint32_t index;  ///< leaf: first primitive; inner: left child
+    float hi[3];
+    std::uint32_t bits;   ///< leaf: count (>= 1) in the low 30 bits; inner: 0 there, axis in bits 30-31
+
+    static constexpr std::uint32_t count_mask = (1u << 30) - 1;
+
+    BBox box() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
+    void set_box(const BBox& b) {
+        for (int a = 0; a < 3; ++a) lo[a] = b.lo[a], hi[a] = b.hi[a];
+    }
+    bool leaf() const { return (bits & count_mask) != 0; }
+    std::uint32_t first() const { return index; }
+    std::uint32_t count() const { return bits & count_mask; }
+    std::uint32_t left() const { return index; }
+    std::uint32_t right() const { return index + 1; }
+    int axis() const { return int(bits >> 30); }
+
+    void set_leaf(std::uint32_t first_prim, std::uint32_t prim_count) {
+        index = first_prim;
+        bits = prim_count;  // builders keep counts far below 2^30 (at most the primitive count)
+    }
+    void set_inner(std::uint32_t left_child, int split_axis) {
+        index = left_child;
+        bits = std::uint32_t(split_axis) << 30;
+    }
 };
+static_assert(sizeof(BuildNode) == 32 && std::is_trivially_default_constructible_v<BuildNode>);
+
+/// An allocator whose resize() default-initialises (leaves trivial types unwritten) instead of
+/// zeroing: for arrays a builder overwrites anyway, so their pages are first touched by the
+/// (parallel) code that fills them, or never.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    using std::allocator<T>::allocator;
+    template <typename U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+template <typename T>
+using UninitVector = std::vector<T, DefaultInitAllocator<T>>;
 
 /// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
-/// permutation of [0, n) such that every leaf's primitives are contiguous.
+/// permutation of [0, n) such that every leaf's primitives are contiguous (sbvh: a primitive
+/// may be listed by several leaves, see build_sbvh).
 struct BuildTree {
-    std::vector<BuildNode> nodes;
+    UninitVector<BuildNode> nodes;
     std::vector<std::uint32_t> prim_order;
 };
 
 /// Inputs and knobs shared by the builders.
 struct BuildInput {
-    std::span<const BBox> boxes;      ///< one box per primitive
-    std::span<const Vec3> centroids;  ///< one centroid per primitive
+    std::span<const BBox> boxes;  ///< one box per primitive; its centre is the centroid
     int leaf_size = 4;
     int bins = 32;
     float traversal_cost = 1.0f;
     float intersection_cost = 1.0f;
+    /// Spatial splits only (sbvh), which clip the geometry itself: primitive i is
+    /// triangles[triangle_of[i]].
+    std::span<const Triangle> triangles;
+    std::span<const std::uint32_t> triangle_of;
+    float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
 };
+
+/// Primitive i's centroid on `axis`: its box's centre, exactly as BBox::center() rounds it.
+inline float centroid(const BuildInput& in, std::uint32_t i, int axis) {
+    const BBox& b = in.boxes[i];
+    return (b.lo[axis] + b.hi[axis]) * 0.5f;
+}
 
 /// Past this depth SAH builders split at the median index, so any tree stays under
 /// max_tree_depth levels (the traversal stack size) whatever the input.
@@ -60,6 +120,15 @@ BuildTree build_median_split(const BuildInput& input, MedianAxis axis_rule);
 BuildTree build_sweep_sah(const BuildInput& input);
 /// Binned SAH on the centroid bounds; large nodes are binned and split in parallel (oneTBB).
 BuildTree build_binned_sah(const BuildInput& input);
+/// Spatial-split BVH (Stich et al. 2009): binned object splits and binned spatial splits that
+/// clip triangles at the plane, chosen by SAH, within input.sbvh_budget references per
+/// primitive. A primitive may appear in several leaves: prim_order then holds it several times
+/// (and has unused slots between nodes, which no leaf covers).
+BuildTree build_sbvh(const BuildInput& input);
+
+/// sbvh: a spatial split is only tried where the best object split's children overlap by more
+/// than this fraction of the root's surface area (Stich et al.'s alpha).
+inline constexpr double sbvh_alpha = 1e-5;
 
 /// SAH cost of splitting a node of area node_area into (left_area, left_count) and
 /// (right_area, right_count), relative to the node: Ct + Ci * (A_L N_L + A_R N_R) / A.
