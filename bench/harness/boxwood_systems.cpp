@@ -80,11 +80,92 @@ public:
         return true;
     }
 
+    const Accel& structure() const { return *accel_; }
+
 private:
     std::unique_ptr<Accel> accel_;
 };
 
+/// boxwood's packet rows: the default BVH answered through Accel::intersect_packet, 4x4 (16
+/// lanes) or 4x2 (8 lanes) pixel tiles of the primary image, `lanes` consecutive rays elsewhere.
+class BoxwoodPacketSystem final : public System {
+public:
+    BoxwoodPacketSystem(std::span<const Triangle> triangles, const BuildOptions& options, int lanes, int build_reps,
+                        double build_budget_ms)
+        : single_(triangles, options, build_reps, build_budget_ms), lanes_(lanes) {
+        static_cast<System&>(*this) = static_cast<const System&>(single_);  // identity and build results
+        kernel = "packet" + std::to_string(lanes);
+    }
+
+    bool supports(const Workload& w) const override {
+        return w.name == "primary" || w.name == "file";
+    }
+    void prepare(const Workload& w) override {
+        groups_.clear();
+        const int tile_h = lanes_ / 4;
+        if (w.width > 0 && w.height > 0 && std::size_t(w.width) * std::size_t(w.height) == w.rays.size()) {
+            for (int ty = 0; ty < w.height; ty += tile_h)
+                for (int tx = 0; tx < w.width; tx += 4)
+                    for (int dy = 0; dy < tile_h; ++dy)
+                        for (int dx = 0; dx < 4; ++dx) {
+                            const int x = tx + dx, y = ty + dy;
+                            groups_.push_back(x < w.width && y < w.height ? std::uint32_t(y * w.width + x)
+                                                                          : invalid_index);
+                        }
+        } else {
+            for (std::size_t i = 0; i < w.rays.size(); ++i) groups_.push_back(std::uint32_t(i));
+            while (groups_.size() % std::size_t(lanes_)) groups_.push_back(invalid_index);
+        }
+    }
+    std::size_t work_items(const Workload&) const override { return groups_.size() / std::size_t(lanes_); }
+
+    void trace(const Workload& w, std::size_t begin, std::size_t end, PassOutput out) const override {
+        const Accel& a = single_.structure();
+        const std::size_t lanes = std::size_t(lanes_);
+        for (std::size_t p = begin; p < end; ++p) {
+            const std::uint32_t* idx = groups_.data() + lanes * p;
+            // The rays are gathered into a packet (the tile's rows are apart in the ray array).
+            Ray rays[max_packet_rays];
+            Hit hits[max_packet_rays];
+            std::uint32_t active = 0;
+            for (std::size_t k = 0; k < lanes; ++k) {
+                if (idx[k] == invalid_index) continue;
+                rays[k] = w.rays[idx[k]];
+                active |= 1u << k;
+            }
+            if (w.any_hit) {
+                const std::uint32_t occ = a.occluded_packet({rays, lanes}, active);
+                for (std::size_t k = 0; k < lanes; ++k)
+                    if (active >> k & 1u) out.occluded[idx[k]] = std::uint8_t(occ >> k & 1u);
+            } else {
+                a.intersect_packet({rays, lanes}, active, {hits, lanes});
+                for (std::size_t k = 0; k < lanes; ++k)
+                    if (active >> k & 1u) out.hits[idx[k]] = hits[k];
+            }
+        }
+    }
+    // The checks go through the packet kernel with one active lane (the whole-workload
+    // agreement with Embree's single-ray row covers full packets).
+    Hit intersect_one(const Ray& ray) const override {
+        Hit hit;
+        single_.structure().intersect_packet({&ray, 1}, 1u, {&hit, 1});
+        return hit;
+    }
+    bool occluded_one(const Ray& ray) const override { return single_.structure().occluded_packet({&ray, 1}, 1u) != 0; }
+
+private:
+    static constexpr std::uint32_t invalid_index = 0xFFFFFFFFu;
+    BoxwoodSystem single_;
+    int lanes_;
+    std::vector<std::uint32_t> groups_;  ///< ray index per lane, `lanes_` per packet
+};
+
 }  // namespace
+
+std::unique_ptr<System> make_boxwood_packet_system(std::span<const Triangle> triangles, const BuildOptions& options,
+                                                   int lanes, int build_reps, double build_budget_ms) {
+    return std::make_unique<BoxwoodPacketSystem>(triangles, options, lanes, build_reps, build_budget_ms);
+}
 
 std::unique_ptr<System> make_boxwood_system(std::span<const Triangle> triangles, const BuildOptions& options,
                                             int build_reps, double build_budget_ms) {

@@ -131,6 +131,16 @@ std::vector<BuildOptions> boxwood_rows(const BenchConfig& cfg) {
     return rows;
 }
 
+/// The options of the packet rows: the first row that is the wide BVH's fast kernel with the
+/// watertight test (the packet kernels' structure and test), or null (no packet rows).
+const BuildOptions* packet_row_options(const std::vector<BuildOptions>& rows) {
+    for (const BuildOptions& o : rows)
+        if (o.accel == "bvh" && o.kernel == TraversalKernel::iterative && o.order == TraversalOrder::distance &&
+            resolve_bvh_width(o) != 2 && o.triangle_test == TriangleTest::watertight)
+            return &o;
+    return nullptr;
+}
+
 Json vec_json(Vec3 v) { return Json::array({v.x, v.y, v.z}); }
 
 }  // namespace
@@ -301,6 +311,16 @@ Json run_bench(const BenchConfig& cfg) {
                               std::to_string(resolve_bvh_width(o)) + ", " + to_string(resolve_simd_isa(o.isa)) + ") on " + std::to_string(threads) +
                               " thread(s)");
             systems.push_back(make_boxwood_system(triangles, o, cfg.reps, build_budget_ms));
+        }
+        // The packet rows: the default BVH (first fast row's options) through intersect_packet.
+        if (const BuildOptions* fast = packet_row_options(rows)) {
+            for (int lanes : {8, 16}) {
+                BuildOptions o = *fast;
+                o.threads = threads;
+                progress(cfg, "building boxwood bvh " + o.builder + " for packet" + std::to_string(lanes) + " on " +
+                                  std::to_string(threads) + " thread(s)");
+                systems.push_back(make_boxwood_packet_system(triangles, o, lanes, cfg.reps, build_budget_ms));
+            }
         }
         if (want_embree) {
             progress(cfg, "building embree on " + std::to_string(threads) + " thread(s)");

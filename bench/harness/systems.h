@@ -30,7 +30,7 @@ public:
     std::string system;        ///< boxwood | embree
     std::string accel;         ///< brute | bvh (boxwood); bvh (embree)
     std::string builder;       ///< boxwood builder, or Embree's build quality
-    std::string kernel;        ///< single (the fastest one-ray path) | bvh2 | wideW-ISA | recursive | packet16
+    std::string kernel;        ///< single (the fastest one-ray path) | bvh2 | wideW-ISA | recursive | packet8 | packet16
     std::string order;         ///< boxwood BVH child order; "" otherwise
     std::string triangle_test; ///< watertight | moller-trumbore | embree's own
     std::optional<int> width;  ///< boxwood BVH children per node (2, 4, 8)
@@ -66,6 +66,12 @@ public:
 /// times (median reported), on options.threads threads.
 std::unique_ptr<System> make_boxwood_system(std::span<const Triangle> triangles, const BuildOptions& options,
                                             int build_reps, double build_budget_ms);
+
+/// boxwood's packet row `packet<lanes>` (lanes 8 or 16): the structure `options` builds,
+/// answered through Accel::intersect_packet on 4x(lanes/4) pixel tiles of the primary image
+/// (`lanes` consecutive rays of a ray file).
+std::unique_ptr<System> make_boxwood_packet_system(std::span<const Triangle> triangles, const BuildOptions& options,
+                                                   int lanes, int build_reps, double build_budget_ms);
 
 /// Embree handles shared by the single-ray and packet rows of one build.
 struct EmbreeScene;

@@ -16,6 +16,9 @@ add_library(boxwood_accel STATIC
   bvh/wide/kernels_scalar.cpp
   bvh/wide/kernels_avx2.cpp    # AVX2 through target attributes: builds in portable binaries
   bvh/wide/kernels_avx512.cpp  # AVX-512 F + VL, likewise; chosen at run time (simd_isa_supported)
+  bvh/wide/packet_scalar.cpp   # packet traversal (8/16 rays): the reference twin
+  bvh/wide/packet_avx2.cpp
+  bvh/wide/packet_avx512.cpp
 )
 target_include_directories(boxwood_accel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bvh)
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)

@@ -38,6 +38,20 @@ void parallel_chunks(std::size_t n, int threads, Body&& body) {
 
 }  // namespace
 
+void Accel::intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const {
+    BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays) && hits.size() >= rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i)
+        if (active >> i & 1u) hits[i] = intersect(rays[i]);
+}
+
+std::uint32_t Accel::occluded_packet(std::span<const Ray> rays, std::uint32_t active) const {
+    BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays));
+    std::uint32_t result = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i)
+        if ((active >> i & 1u) && occluded(rays[i])) result |= 1u << i;
+    return result;
+}
+
 std::vector<std::string> accel_names() { return {"brute", "bvh", "kdtree", "octree", "grid", "bih"}; }
 
 std::vector<std::string> bvh_builder_names() {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstring>
 #include <map>
 #include <random>
 
@@ -329,6 +330,60 @@ void check_against_brute(const Accel& bvh, std::size_t ci, TriangleTest test) {
     } else if (!c.triangles.empty() && c.name != "all_degenerate") {
         EXPECT_GT(hits, c.rays.size() / 10) << c.name;
     }
+}
+
+void check_packets_against_brute(const Accel& accel, std::size_t ci, TriangleTest test, int packet_size) {
+    const Case& c = accel_cases()[ci];
+    const Reference& ref = reference(ci, test);
+    const std::size_t n = c.rays.size();
+    if (n == 0) return;
+    const Hit sentinel{-1.0f, 0xDEADBEEFu, 2.0f, 3.0f};
+    std::size_t mismatches = 0, packets = 0;
+    // Two orders: consecutive rays, and a stride coprime to most sizes (mixed directions).
+    for (const std::size_t stride : {std::size_t(1), std::size_t(7919)}) {
+        for (std::size_t start = 0; start < n; start += std::size_t(packet_size)) {
+            const int count = int(std::min<std::size_t>(std::size_t(packet_size), n - start));
+            Ray rays[max_packet_rays], shorter[max_packet_rays];
+            std::size_t index[max_packet_rays];
+            for (int k = 0; k < count; ++k) {
+                index[k] = (start + std::size_t(k)) * stride % n;
+                rays[k] = shorter[k] = c.rays[index[k]];
+                if (ref.hits[index[k]].is_hit()) shorter[k].tmax = ref.hits[index[k]].t * 0.999f;
+            }
+            const std::uint32_t full = count == 32 ? ~0u : (1u << count) - 1u;
+            // A partial mask that changes from packet to packet (never empty).
+            std::uint32_t partial = (0x9E3779B9u * std::uint32_t(start / std::size_t(packet_size) + 1)) >> 7 & full;
+            if (partial == 0) partial = 1;
+            for (const std::uint32_t mask : {full, partial}) {
+                ++packets;
+                Hit hits[max_packet_rays];
+                std::fill(hits, hits + max_packet_rays, sentinel);
+                accel.intersect_packet({rays, std::size_t(count)}, mask, {hits, std::size_t(count)});
+                const std::uint32_t occ = accel.occluded_packet({rays, std::size_t(count)}, mask);
+                const std::uint32_t occ_short = accel.occluded_packet({shorter, std::size_t(count)}, mask);
+                for (int k = 0; k < count; ++k) {
+                    const bool on = (mask >> k & 1u) != 0;
+                    const Hit& want = on ? ref.hits[index[k]] : sentinel;
+                    const Hit& got = hits[k];
+                    bool ok = std::memcmp(&got, &want, sizeof(Hit)) == 0;
+                    ok = ok && bool(occ >> k & 1u) == (on && ref.occluded[index[k]]);
+                    ok = ok && bool(occ_short >> k & 1u) == (on && ref.occluded_short[index[k]]);
+                    if (!ok && ++mismatches <= 5) {
+                        const Ray& r = rays[k];
+                        ADD_FAILURE() << c.name << " packet of " << count << " at " << start << " stride " << stride
+                                      << " lane " << k << (on ? " (on)" : " (off)") << " ray " << index[k] << " org ("
+                                      << r.org.x << "," << r.org.y << "," << r.org.z << ") dir (" << r.dir.x << ","
+                                      << r.dir.y << "," << r.dir.z << ") want prim " << want.prim << " t " << want.t
+                                      << " got prim " << got.prim << " t " << got.t << " occluded "
+                                      << (occ >> k & 1u) << "/" << int(ref.occluded[index[k]]) << " short "
+                                      << (occ_short >> k & 1u) << "/" << int(ref.occluded_short[index[k]]);
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_EQ(mismatches, 0u) << c.name << ": " << mismatches << " lanes differ in " << packets << " packets of "
+                              << packet_size;
 }
 
 }  // namespace boxwood::test

@@ -29,4 +29,11 @@ const std::vector<AccelCase>& accel_cases();
 /// the full range and with tmax just short of the closest hit. Reports with gtest assertions.
 void check_against_brute(const Accel& accel, std::size_t case_index, TriangleTest test);
 
+/// Checks accel.intersect_packet / occluded_packet against brute force on the case's rays in
+/// packets of `packet_size` (1..16) lanes: consecutive rays (coherent where the case's rays
+/// are) and strided ones (mixed signs and origins), each with every lane active and with a
+/// partial mask. Active lanes must equal brute force bit for bit (closest hit; any hit with the
+/// full range and with tmax just short of the closest hit), inactive lanes must be untouched.
+void check_packets_against_brute(const Accel& accel, std::size_t case_index, TriangleTest test, int packet_size);
+
 }  // namespace boxwood::test

@@ -94,6 +94,9 @@ struct AccelStats {
     std::string isa;              ///< bvh: the node test's ISA (scalar, avx2, avx512); "" for brute
 };
 
+/// The most rays one intersect_packet / occluded_packet call takes.
+inline constexpr int max_packet_rays = 16;
+
 /// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.
 struct TraversalCounters {
     std::uint64_t nodes_visited = 0;
@@ -111,6 +114,15 @@ public:
     virtual bool occluded(const Ray& ray) const = 0;
     /// intersect() with work counting (slower; for heatmaps and statistics).
     virtual Hit intersect_counted(const Ray& ray, TraversalCounters& counters) const = 0;
+
+    /// A packet: up to max_packet_rays rays traced together. hits[i] = intersect(rays[i]) for
+    /// every lane i < rays.size() whose bit is set in `active` (other lanes are left as they
+    /// are); hits.size() must be >= rays.size(). The answers are those of intersect(), bit for
+    /// bit, whatever the rays: the wide BVH traces coherent lanes together (8 lanes when
+    /// rays.size() <= 8, else 16; docs/accel.md), other structures loop over intersect().
+    virtual void intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const;
+    /// Occlusion of a packet: bit i of the result is set when lane i is active and occluded().
+    virtual std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const;
 
     /// Many rays on `threads` threads (0 = all cores). hits.size() must equal rays.size().
     void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads = 0) const;

@@ -28,6 +28,7 @@ struct WatertightRay {
     int kx, ky, kz;
     float sx, sy, sz;
 
+    WatertightRay() = default;  ///< uninitialized (for arrays filled lane by lane)
     explicit WatertightRay(const Ray& ray) {
         kz = max_abs_axis(ray.dir);
         kx = kz == 2 ? 0 : kz + 1;

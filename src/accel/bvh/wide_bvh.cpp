@@ -227,6 +227,29 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     intersect_fn_ = k.intersect;
     occluded_fn_ = k.occluded;
     counted_fn_ = k.counted;
+    if (options.triangle_test == TriangleTest::watertight) {
+        switch (isa_) {
+            case SimdIsa::avx512: packet_ = bvh::packet_kernels_avx512(width_); break;
+            case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_); break;
+            default: packet_ = bvh::packet_kernels_scalar(width_); break;
+        }
+    }
+}
+
+void WideBvh::intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const {
+    BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays) && hits.size() >= rays.size());
+    if (rays.empty()) return;
+    const PacketIntersectFn fn = rays.size() <= 8 ? packet_.intersect8 : packet_.intersect16;
+    if (!fn) return Accel::intersect_packet(rays, active, hits);
+    fn(*this, rays.data(), int(rays.size()), active, hits.data());
+}
+
+std::uint32_t WideBvh::occluded_packet(std::span<const Ray> rays, std::uint32_t active) const {
+    BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays));
+    if (rays.empty()) return 0;
+    const PacketOccludedFn fn = rays.size() <= 8 ? packet_.occluded8 : packet_.occluded16;
+    if (!fn) return Accel::occluded_packet(rays, active);
+    return fn(*this, rays.data(), int(rays.size()), active);
 }
 
 }  // namespace boxwood

@@ -52,6 +52,10 @@ public:
         return counted_fn_(*this, ray, counters);
     }
     AccelStats stats() const override { return stats_; }
+    /// Packet traversal (8 lanes for up to 8 rays, else 16) with the watertight test; with
+    /// moller-trumbore, the generic loop over intersect().
+    void intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const override;
+    std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const override;
 
     int width() const { return width_; }
     SimdIsa isa() const { return isa_; }
@@ -77,6 +81,16 @@ public:
         CountedFn counted = nullptr;
     };
 
+    using PacketIntersectFn = void (*)(const WideBvh&, const Ray* rays, int count, std::uint32_t active, Hit* hits);
+    using PacketOccludedFn = std::uint32_t (*)(const WideBvh&, const Ray* rays, int count, std::uint32_t active);
+    /// The packet kernels of one ISA: 8 and 16 lanes.
+    struct PacketKernelSet {
+        PacketIntersectFn intersect8 = nullptr;
+        PacketOccludedFn occluded8 = nullptr;
+        PacketIntersectFn intersect16 = nullptr;
+        PacketOccludedFn occluded16 = nullptr;
+    };
+
 private:
     struct alignas(64) Line {
         unsigned char bytes[64];
@@ -93,6 +107,7 @@ private:
     IntersectFn intersect_fn_ = nullptr;
     OccludedFn occluded_fn_ = nullptr;
     CountedFn counted_fn_ = nullptr;
+    PacketKernelSet packet_;  ///< all null with moller-trumbore (the generic loop answers)
 };
 
 }  // namespace boxwood

@@ -1,0 +1,342 @@
+#pragma once
+/// \file packet_traverse.h
+/// Packet traversal of the wide BVH: N = 8 or 16 rays walk the tree together, one ray per SIMD
+/// lane, with an active mask per stack entry (Wald-style packets over BVH-W, as Embree's hybrid
+/// kernels do). Templated on W, N and the lane operations L (ScalarLanes below: the readable
+/// twin; AVX2 and AVX-512 in packet_avx2.cpp / packet_avx512.cpp), so every ISA runs the same
+/// algorithm. Each ISA's translation unit defines BOXWOOD_WIDE_TARGET before including this.
+///
+/// Exactness (bit-identical to the single-ray kernels and brute force):
+///  - Per lane, each child box test is the IEEE operation sequence of intersect_box() in
+///    ray_box.h with the lane's own RayBoxPrecomp (the same per-ray precomputation), so a lane
+///    enters exactly the boxes its own slab test accepts at its current closest hit.
+///  - A lane tests a leaf's triangles only when it entered the leaf's box; a popped entry drops
+///    the lanes whose closest hit is now nearer than the entry's smallest lane entry distance
+///    (their own entry is at least that), the single-ray kernel's skip rule.
+///  - Triangles: the float inside/outside part of intersect_watertight() per lane, then the
+///    scalar intersect_watertight() itself for every lane the ray passes through (or where an
+///    edge function is exactly 0 or a sum is not finite), so t, u, v come from the scalar code;
+///    hits fold in with keep_closest() (closer t, then lower prim), which does not depend on the
+///    order triangles are met in.
+///  - Lanes are grouped so that a group shares its direction signs (which planes are near) and
+///    its watertight axis permutation; mixed packets run one traversal per group. Invalid rays
+///    miss; rays that need_exact_traversal() (tmin < 0, denormal direction) take the single-ray
+///    kernel, which owns that case.
+#include <cstdint>
+
+#include "../../closest_hit.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
+#include "boxwood/core/check.h"
+#include "builders/build_tree.h"
+#include "traverse/ray_box.h"
+
+#ifndef BOXWOOD_WIDE_TARGET
+#error "define BOXWOOD_WIDE_TARGET (the ISA's target attribute, or empty) before including packet_traverse.h"
+#endif
+
+namespace boxwood::bvh {
+
+/// The reference lane operations: plain loops over N floats (masks are bit sets). max/min are
+/// a > b ? a : b and a < b ? a : b, the semantics of the SIMD max/min instructions (NaN: b).
+template <int N>
+struct ScalarLanes {
+    struct F {
+        float v[N];
+    };
+    using M = std::uint32_t;
+    static F set1(float x) {
+        F r;
+        for (int i = 0; i < N; ++i) r.v[i] = x;
+        return r;
+    }
+    static F load(const float* p) {
+        F r;
+        for (int i = 0; i < N; ++i) r.v[i] = p[i];
+        return r;
+    }
+    template <class Op>
+    static F map(F a, F b, Op op) {
+        F r;
+        for (int i = 0; i < N; ++i) r.v[i] = op(a.v[i], b.v[i]);
+        return r;
+    }
+    template <class Op>
+    static M cmp(F a, F b, Op op) {
+        M m = 0;
+        for (int i = 0; i < N; ++i) m |= M(op(a.v[i], b.v[i])) << i;
+        return m;
+    }
+    static F add(F a, F b) { return map(a, b, [](float x, float y) { return x + y; }); }
+    static F sub(F a, F b) { return map(a, b, [](float x, float y) { return x - y; }); }
+    static F mul(F a, F b) { return map(a, b, [](float x, float y) { return x * y; }); }
+    static F max(F a, F b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
+    static F min(F a, F b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
+    static M le(F a, F b) { return cmp(a, b, [](float x, float y) { return x <= y; }); }
+    static M lt(F a, F b) { return cmp(a, b, [](float x, float y) { return x < y; }); }
+    static M gt(F a, F b) { return cmp(a, b, [](float x, float y) { return x > y; }); }
+    static M eq(F a, F b) { return cmp(a, b, [](float x, float y) { return x == y; }); }
+    static M neq(F a, F b) { return cmp(a, b, [](float x, float y) { return x < y || x > y; }); }  // ordered
+    /// |a| < inf: finite and not NaN.
+    static M finite(F a) {
+        M m = 0;
+        for (int i = 0; i < N; ++i) m |= M(std::fabs(a.v[i]) < infinity) << i;
+        return m;
+    }
+    static M m_or(M a, M b) { return a | b; }
+    static M m_and(M a, M b) { return a & b; }
+    static std::uint32_t bits(M m) { return m; }
+    /// Smallest lane of `a` among the bits of `mask` (mask != 0).
+    static float reduce_min(F a, std::uint32_t mask) {
+        float r = infinity;
+        for (int i = 0; i < N; ++i)
+            if ((mask >> i & 1u) && a.v[i] < r) r = a.v[i];
+        return r;
+    }
+};
+
+/// Per-lane constants of a packet, in lane-major arrays (structure of arrays).
+template <int N>
+struct alignas(64) PacketRays {
+    float org[3][N];
+    float inv_near[3][N], inv_far[3][N];  ///< RayBoxPrecomp's conservative reciprocals
+    float tmin[N];
+    float best_t[N];                      ///< closest hit so far (starts at tmax)
+    float sx[N], sy[N];                   ///< watertight shear (WatertightRay)
+    WatertightRay w[N];
+    std::uint32_t key[N];                 ///< direction sign bits | 8 x dominant axis: a group's key
+    Hit hit[N];
+};
+
+template <int W, int N, class L>
+struct PacketKernels {
+    using F = typename L::F;
+    using M = typename L::M;
+    static constexpr std::uint32_t all_lanes = N == 32 ? 0xFFFFFFFFu : (1u << N) - 1u;
+
+    struct Entry {
+        std::uint32_t ref;    ///< node index (count == 0), else the leaf's first triangle/block
+        std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
+        std::uint32_t mask;   ///< lanes that entered this child's box
+        float t_min;          ///< the smallest entry distance among those lanes
+    };
+
+    /// The registers one group's traversal keeps: the lane constants as vectors.
+    struct Group {
+        F org[3], inv_near[3], inv_far[3], tmin, best;
+        F sx, sy;
+        int near_row[3], far_row[3];
+        int kx, ky, kz;
+    };
+
+    /// A leaf's triangles against the lanes in `mask` (watertight test; see the file comment).
+    /// With AnyHit, lanes that hit leave `alive` and `mask`. Returns true when a best_t changed.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
+        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, std::uint32_t& mask, const Ray* rays,
+        PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
+        const Triangle* tris = bvh.triangles().data();
+        const std::uint32_t* prim_ids = bvh.prim_ids().data();
+        // Block leaves (SIMD ISAs) store their triangles consecutively in triangles() too.
+        const std::uint32_t first = bvh.block_leaves() ? bvh.blocks()[ref].tri[0] : ref;
+        const F zero = L::set1(0.0f);
+        bool changed = false;
+        for (std::uint32_t j = first; j < first + count; ++j) {
+            const Triangle& t = tris[j];
+            // a = p0 - org (then b, c) in the permuted axes, sheared: intersect_watertight's floats.
+            const F a_z = L::sub(L::set1(t.p0[g.kz]), g.org[g.kz]);
+            const F b_z = L::sub(L::set1(t.p1[g.kz]), g.org[g.kz]);
+            const F c_z = L::sub(L::set1(t.p2[g.kz]), g.org[g.kz]);
+            const F ax = L::sub(L::sub(L::set1(t.p0[g.kx]), g.org[g.kx]), L::mul(g.sx, a_z));
+            const F ay = L::sub(L::sub(L::set1(t.p0[g.ky]), g.org[g.ky]), L::mul(g.sy, a_z));
+            const F bx = L::sub(L::sub(L::set1(t.p1[g.kx]), g.org[g.kx]), L::mul(g.sx, b_z));
+            const F by = L::sub(L::sub(L::set1(t.p1[g.ky]), g.org[g.ky]), L::mul(g.sy, b_z));
+            const F cx = L::sub(L::sub(L::set1(t.p2[g.kx]), g.org[g.kx]), L::mul(g.sx, c_z));
+            const F cy = L::sub(L::sub(L::set1(t.p2[g.ky]), g.org[g.ky]), L::mul(g.sy, c_z));
+            const F eu = L::sub(L::mul(cx, by), L::mul(cy, bx));
+            const F ev = L::sub(L::mul(ax, cy), L::mul(ay, cx));
+            const F ew = L::sub(L::mul(bx, ay), L::mul(by, ax));
+            const F det = L::add(L::add(eu, ev), ew);
+            const M any_zero = L::m_or(L::m_or(L::eq(eu, zero), L::eq(ev, zero)), L::eq(ew, zero));
+            const M neg = L::m_or(L::m_or(L::lt(eu, zero), L::lt(ev, zero)), L::lt(ew, zero));
+            const M pos = L::m_or(L::m_or(L::gt(eu, zero), L::gt(ev, zero)), L::gt(ew, zero));
+            const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero));
+            // Lanes for the scalar test: inside, or an exact zero edge function, or not finite.
+            std::uint32_t to_scalar = (inside | L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
+            for (; to_scalar != 0; to_scalar &= to_scalar - 1) {
+                const int lane = __builtin_ctz(to_scalar);
+                TriangleHit h;
+                if (!intersect_watertight(rays[lane], p.w[lane], t, p.best_t[lane], h)) continue;
+                if constexpr (AnyHit) {
+                    alive &= ~(1u << lane);
+                    mask &= ~(1u << lane);
+                } else {
+                    changed |= keep_closest(h, prim_ids[j], p.best_t[lane], p.hit[lane]);
+                }
+            }
+            if constexpr (AnyHit) {
+                if (mask == 0) break;
+            }
+        }
+        return changed;
+    }
+
+    /// One group: lanes of `group` share direction signs and the watertight permutation.
+    template <bool AnyHit>
+    BOXWOOD_WIDE_TARGET static std::uint32_t trace_group(const WideBvh& bvh, const Ray* rays, PacketRays<N>& p,
+                                                        std::uint32_t group) {
+        const WideNode<W>* nodes = bvh.template nodes<W>();
+        const int lead = __builtin_ctz(group);
+        Group g;
+        for (int a = 0; a < 3; ++a) {
+            g.org[a] = L::load(p.org[a]);
+            g.inv_near[a] = L::load(p.inv_near[a]);
+            g.inv_far[a] = L::load(p.inv_far[a]);
+            const bool negative = (p.key[lead] >> a & 1u) != 0;
+            g.near_row[a] = negative ? a + 3 : a;
+            g.far_row[a] = negative ? a : a + 3;
+        }
+        g.tmin = L::load(p.tmin);
+        g.best = L::load(p.best_t);
+        g.sx = L::load(p.sx);
+        g.sy = L::load(p.sy);
+        g.kx = p.w[lead].kx;
+        g.ky = p.w[lead].ky;
+        g.kz = p.w[lead].kz;
+
+        std::uint32_t alive = group;  // AnyHit: lanes still looking for an occluder
+        Entry stack[(W - 1) * max_tree_depth + W];
+        int top = 0;
+        Entry cur{0, 0, group, 0.0f};
+        for (;;) {
+            if (cur.count == 0) {
+                // Inner node: every child against the lanes of cur.mask; descend into the child
+                // with the smallest lane entry, push the others (nearest popped first).
+                const WideNode<W>& node = nodes[cur.ref];
+                Entry hits[W];
+                int n = 0;
+                for (int i = 0; i < W; ++i) {
+                    if (node.is_empty(i)) break;  // the collapser fills slots from the front
+                    F t0 = g.tmin, t1 = g.best;
+                    for (int a = 0; a < 3; ++a) {
+                        const F t_near = L::mul(L::sub(L::set1(node.bounds[g.near_row[a]][i]), g.org[a]), g.inv_near[a]);
+                        const F t_far = L::mul(L::sub(L::set1(node.bounds[g.far_row[a]][i]), g.org[a]), g.inv_far[a]);
+                        t0 = L::max(t_near, t0);
+                        t1 = L::min(t_far, t1);
+                    }
+                    const std::uint32_t m = L::bits(L::le(t0, t1)) & cur.mask;
+                    if (m == 0) continue;
+                    const Entry e{node.child[i], node.count[i], m, L::reduce_min(t0, m)};
+                    int k = n++;
+                    while (k > 0 && hits[k - 1].t_min < e.t_min) {  // sorted far to near
+                        hits[k] = hits[k - 1];
+                        --k;
+                    }
+                    hits[k] = e;
+                }
+                if (n > 0) {
+                    for (int k = 0; k < n - 1; ++k) stack[top++] = hits[k];
+                    BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
+                    cur = hits[n - 1];
+                    continue;
+                }
+            } else {
+                if (test_leaf<AnyHit>(bvh, cur.ref, cur.count, cur.mask, rays, p, g, alive)) g.best = L::load(p.best_t);
+                if constexpr (AnyHit) {
+                    if (alive == 0) break;
+                }
+            }
+            // Pop: keep the lanes whose closest hit is not nearer than the entry's smallest entry.
+            bool next = false;
+            while (top > 0) {
+                Entry e = stack[--top];
+                e.mask &= L::bits(L::le(L::set1(e.t_min), g.best));
+                if constexpr (AnyHit) e.mask &= alive;
+                if (e.mask != 0) {
+                    cur = e;
+                    next = true;
+                    break;
+                }
+            }
+            if (!next) break;
+        }
+        return group & ~alive;  // AnyHit: the occluded lanes
+    }
+
+    /// Sets up the lanes, answers invalid and exact-path rays one by one, runs one traversal per
+    /// group. Returns the occluded lanes (AnyHit) and fills hits (closest hit).
+    template <bool AnyHit>
+    BOXWOOD_WIDE_TARGET static std::uint32_t run(const WideBvh& bvh, const Ray* rays, int count,
+                                                 std::uint32_t active, Hit* hits) {
+        active &= count >= 32 ? 0xFFFFFFFFu : (1u << count) - 1u;
+        std::uint32_t result = 0;
+        if (bvh.node_count() == 0) {
+            if constexpr (!AnyHit)
+                for (std::uint32_t m = active; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = Hit{};
+            return 0;
+        }
+        PacketRays<N> p;
+        std::uint32_t packet = 0;
+        for (int lane = 0; lane < N; ++lane) {
+            // Lanes past `count` or off get a harmless copy of lane 0's (or a default) values.
+            const bool on = (active >> lane & 1u) != 0;
+            const Ray& ray = lane < count ? rays[lane] : rays[0];
+            if (on && !is_valid_ray(ray)) {
+                if constexpr (!AnyHit) hits[lane] = Hit{};
+                continue;
+            }
+            if (on && needs_exact_traversal(ray)) {  // the single-ray kernel owns these
+                if constexpr (AnyHit) result |= bvh.occluded(ray) ? 1u << lane : 0u;
+                else hits[lane] = bvh.intersect(ray);
+                continue;
+            }
+            const Ray lane_ray = on ? ray : Ray{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
+            const RayBoxPrecomp box(lane_ray);
+            const WatertightRay w(lane_ray);
+            for (int a = 0; a < 3; ++a) {
+                p.org[a][lane] = box.org[a];
+                p.inv_near[a][lane] = box.inv_dir_near[a];
+                p.inv_far[a][lane] = box.inv_dir_far[a];
+            }
+            p.tmin[lane] = lane_ray.tmin;
+            p.best_t[lane] = lane_ray.tmax;
+            p.sx[lane] = w.sx;
+            p.sy[lane] = w.sy;
+            p.w[lane] = w;
+            p.key[lane] = box.negative[0] | box.negative[1] << 1 | box.negative[2] << 2 | std::uint32_t(w.kz) << 3;
+            p.hit[lane] = Hit{};
+            if (on) packet |= 1u << lane;
+        }
+        while (packet != 0) {
+            const std::uint32_t key = p.key[__builtin_ctz(packet)];
+            std::uint32_t group = 0;
+            for (std::uint32_t m = packet; m != 0; m &= m - 1)
+                if (p.key[__builtin_ctz(m)] == key) group |= 1u << __builtin_ctz(m);
+            packet &= ~group;
+            result |= trace_group<AnyHit>(bvh, rays, p, group);
+            if constexpr (!AnyHit)
+                for (std::uint32_t m = group; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = p.hit[__builtin_ctz(m)];
+        }
+        return result;
+    }
+
+    BOXWOOD_WIDE_TARGET static void intersect(const WideBvh& bvh, const Ray* rays, int count, std::uint32_t active,
+                                              Hit* hits) {
+        run<false>(bvh, rays, count, active, hits);
+    }
+    BOXWOOD_WIDE_TARGET static std::uint32_t occluded(const WideBvh& bvh, const Ray* rays, int count,
+                                                      std::uint32_t active) {
+        return run<true>(bvh, rays, count, active, nullptr);
+    }
+};
+
+/// The packet kernels of one ISA for width 4 or 8: PacketLanes<N> are its lane operations.
+template <template <int> class PacketLanes>
+WideBvh::PacketKernelSet select_packet_kernels(int width) {
+    if (width == 4)
+        return {&PacketKernels<4, 8, PacketLanes<8>>::intersect, &PacketKernels<4, 8, PacketLanes<8>>::occluded,
+                &PacketKernels<4, 16, PacketLanes<16>>::intersect, &PacketKernels<4, 16, PacketLanes<16>>::occluded};
+    return {&PacketKernels<8, 8, PacketLanes<8>>::intersect, &PacketKernels<8, 8, PacketLanes<8>>::occluded,
+            &PacketKernels<8, 16, PacketLanes<16>>::intersect, &PacketKernels<8, 16, PacketLanes<16>>::occluded};
+}
+
+}  // namespace boxwood::bvh

@@ -1,0 +1,135 @@
+// Packet traversal (intersect_packet / occluded_packet) of the wide BVH, 8 and 16 lanes, on
+// every ISA this CPU has plus the scalar twin, widths 4 and 8, against brute force lane by lane
+// on every accel case (full and partial masks, coherent and mixed packets), and on real scenes'
+// camera rays in 4x4 / 4x2 pixel tiles. The generic fallback (other structures, moller-trumbore)
+// is checked the same way.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <tuple>
+
+#include "boxwood/accel/brute_force.h"
+#include "boxwood/accel/bvh/wide_bvh.h"
+#include "boxwood/io/camera_list.h"
+#include "boxwood/io/import.h"
+#include "accel_cases.h"
+#include "synthetic.h"
+#include "test_support.h"
+
+namespace boxwood {
+namespace {
+
+const std::vector<test::AccelCase>& cases() { return test::accel_cases(); }
+
+using Config = std::tuple<int, SimdIsa, int>;  // BVH width, ISA, packet size
+class PacketVsBrute : public ::testing::TestWithParam<Config> {};
+
+TEST_P(PacketVsBrute, AgreesLaneByLane) {
+    auto [width, isa, packet] = GetParam();
+    if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
+    for (int leaf_size : {1, 4}) {
+        BuildOptions options;
+        options.width = width;
+        options.isa = isa;
+        options.leaf_size = leaf_size;
+        for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
+            const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
+            ASSERT_NE(dynamic_cast<const WideBvh*>(accel.get()), nullptr);
+            test::check_packets_against_brute(*accel, ci, options.triangle_test, packet);
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryIsa, PacketVsBrute,
+                         ::testing::Combine(::testing::Values(4, 8),
+                                            ::testing::Values(SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512),
+                                            ::testing::Values(8, 16, 5, 13)),
+                         [](const auto& info) {
+                             return "w" + std::to_string(std::get<0>(info.param)) + "_" +
+                                    to_string(std::get<1>(info.param)) + "_p" + std::to_string(std::get<2>(info.param));
+                         });
+
+/// The generic loop (Accel's default) for structures without packet kernels.
+TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
+    for (const char* accel_name : {"bvh", "kdtree", "grid"}) {
+        BuildOptions options;
+        options.accel = accel_name;
+        if (std::string(accel_name) == "bvh") options.width = 2;
+        for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            if (cases()[ci].name == "tiny_directions" && std::string(accel_name) != "bvh") continue;  // documented gap
+            SCOPED_TRACE(cases()[ci].name + " " + accel_name);
+            const auto accel = build_accel(cases()[ci].triangles, options);
+            test::check_packets_against_brute(*accel, ci, options.triangle_test, 16);
+        }
+    }
+    BuildOptions mt;
+    mt.triangle_test = TriangleTest::moller_trumbore;
+    for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+        if (cases()[ci].all_must_hit || cases()[ci].name == "bunny") continue;  // as the wide suite
+        SCOPED_TRACE(cases()[ci].name + " moller-trumbore");
+        const auto accel = build_accel(cases()[ci].triangles, mt);
+        test::check_packets_against_brute(*accel, ci, mt.triangle_test, 16);
+    }
+}
+
+/// Primary rays of real scenes (their cameras.json views), traced as tiles the way the bench and
+/// the renderer group them: every lane against the single-ray kernel (itself checked against
+/// brute force above) and a spaced sample of lanes against brute force, bit for bit.
+TEST(PacketRealScenes, CameraTilesAgree) {
+    for (const char* name : {"suzanne.obj", "stanford_bunny.obj", "sibenik.obj"}) {
+        SCOPED_TRACE(name);
+        const std::string path = test::scene_path(name);
+        const Scene scene = load_scene(path);
+        const auto listed = find_listed_camera(path);
+        ASSERT_TRUE(listed.has_value());
+        const Camera& cam = listed->camera;
+        const int w = 96, h = 72;
+        const std::vector<Ray> rays = test::camera_rays(cam.eye, cam.target, cam.up, cam.fov_deg, w, h);
+        const BruteForce brute(scene.triangles(), TriangleTest::watertight);
+        for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+            if (!simd_isa_supported(isa)) continue;
+            BuildOptions options;
+            options.isa = isa;
+            const auto accel = build_accel(scene.triangles(), options);
+            for (int tile_h : {4, 2}) {  // 4x4 tiles (16 lanes), 4x2 tiles (8 lanes)
+                std::size_t wrong = 0, hits = 0, checked = 0;
+                for (int ty = 0; ty < h; ty += tile_h)
+                    for (int tx = 0; tx < w; tx += 4) {
+                        Ray tile[16];
+                        int idx[16];
+                        int n = 0;
+                        for (int dy = 0; dy < tile_h; ++dy)
+                            for (int dx = 0; dx < 4; ++dx) {
+                                idx[n] = (ty + dy) * w + tx + dx;
+                                tile[n++] = rays[std::size_t(idx[n - 1])];
+                            }
+                        Hit got[16];
+                        accel->intersect_packet({tile, std::size_t(n)}, (1u << n) - 1u, {got, std::size_t(n)});
+                        const std::uint32_t occ = accel->occluded_packet({tile, std::size_t(n)}, (1u << n) - 1u);
+                        for (int k = 0; k < n; ++k) {
+                            Hit want = accel->intersect(tile[k]);
+                            bool want_occ = accel->occluded(tile[k]);
+                            if (idx[k] % 37 == 0) {  // and brute force on a sample
+                                want = brute.intersect(tile[k]);
+                                want_occ = brute.occluded(tile[k]);
+                                ++checked;
+                            }
+                            hits += want.is_hit();
+                            if (std::memcmp(&got[k], &want, sizeof(Hit)) != 0 || bool(occ >> k & 1u) != want_occ) {
+                                if (++wrong <= 3)
+                                    ADD_FAILURE() << to_string(isa) << " tile " << tx << "," << ty << " lane " << k
+                                                  << " want prim " << want.prim << " got " << got[k].prim;
+                            }
+                        }
+                    }
+                EXPECT_EQ(wrong, 0u) << to_string(isa) << " tiles of " << 4 * tile_h;
+                EXPECT_GT(hits, std::size_t(w * h / 10)) << "the view should hit the scene";
+                EXPECT_GT(checked, 100u);
+            }
+        }
+    }
+}
+
+}  // namespace
+}  // namespace boxwood
