@@ -41,6 +41,8 @@ struct Avx2Lanes<8> {
     BW_INLINE F add(F a, F b) { return _mm256_add_ps(a, b); }
     BW_INLINE F sub(F a, F b) { return _mm256_sub_ps(a, b); }
     BW_INLINE F mul(F a, F b) { return _mm256_mul_ps(a, b); }
+    BW_INLINE F div(F a, F b) { return _mm256_div_ps(a, b); }
+    BW_INLINE void store(float* p, F a) { _mm256_store_ps(p, a); }
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
@@ -67,6 +69,11 @@ struct Avx2Lanes<16> {
     BW_INLINE F add(F a, F b) { return {_mm256_add_ps(a.lo, b.lo), _mm256_add_ps(a.hi, b.hi)}; }
     BW_INLINE F sub(F a, F b) { return {_mm256_sub_ps(a.lo, b.lo), _mm256_sub_ps(a.hi, b.hi)}; }
     BW_INLINE F mul(F a, F b) { return {_mm256_mul_ps(a.lo, b.lo), _mm256_mul_ps(a.hi, b.hi)}; }
+    BW_INLINE F div(F a, F b) { return {_mm256_div_ps(a.lo, b.lo), _mm256_div_ps(a.hi, b.hi)}; }
+    BW_INLINE void store(float* p, F a) {
+        _mm256_store_ps(p, a.lo);
+        _mm256_store_ps(p + 8, a.hi);
+    }
     BW_INLINE F max(F a, F b) { return {_mm256_max_ps(a.lo, b.lo), _mm256_max_ps(a.hi, b.hi)}; }
     BW_INLINE F min(F a, F b) { return {_mm256_min_ps(a.lo, b.lo), _mm256_min_ps(a.hi, b.hi)}; }
     BW_INLINE M le(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_LE_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_LE_OQ)}; }

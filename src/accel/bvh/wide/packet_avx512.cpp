@@ -29,6 +29,8 @@ struct Avx512Lanes<16> {
     BW_INLINE F add(F a, F b) { return _mm512_add_ps(a, b); }
     BW_INLINE F sub(F a, F b) { return _mm512_sub_ps(a, b); }
     BW_INLINE F mul(F a, F b) { return _mm512_mul_ps(a, b); }
+    BW_INLINE F div(F a, F b) { return _mm512_div_ps(a, b); }
+    BW_INLINE void store(float* p, F a) { _mm512_store_ps(p, a); }
     BW_INLINE F max(F a, F b) { return _mm512_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm512_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
@@ -66,6 +68,8 @@ struct Avx512Lanes<8> {
     BW_INLINE F add(F a, F b) { return _mm256_add_ps(a, b); }
     BW_INLINE F sub(F a, F b) { return _mm256_sub_ps(a, b); }
     BW_INLINE F mul(F a, F b) { return _mm256_mul_ps(a, b); }
+    BW_INLINE F div(F a, F b) { return _mm256_div_ps(a, b); }
+    BW_INLINE void store(float* p, F a) { _mm256_store_ps(p, a); }
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_LE_OQ); }

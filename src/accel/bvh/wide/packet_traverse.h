@@ -22,7 +22,9 @@
 ///    its watertight axis permutation; mixed packets run one traversal per group. Invalid rays
 ///    miss; rays that need_exact_traversal() (tmin < 0, denormal direction) take the single-ray
 ///    kernel, which owns that case.
+#include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "../../closest_hit.h"
 #include "boxwood/accel/bvh/wide_bvh.h"
@@ -69,6 +71,10 @@ struct ScalarLanes {
     static F add(F a, F b) { return map(a, b, [](float x, float y) { return x + y; }); }
     static F sub(F a, F b) { return map(a, b, [](float x, float y) { return x - y; }); }
     static F mul(F a, F b) { return map(a, b, [](float x, float y) { return x * y; }); }
+    static F div(F a, F b) { return map(a, b, [](float x, float y) { return x / y; }); }
+    static void store(float* p, F a) {
+        for (int i = 0; i < N; ++i) p[i] = a.v[i];
+    }
     static F max(F a, F b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
     static F min(F a, F b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
     static M le(F a, F b) { return cmp(a, b, [](float x, float y) { return x <= y; }); }
@@ -97,12 +103,11 @@ struct ScalarLanes {
 /// Per-lane constants of a packet, in lane-major arrays (structure of arrays).
 template <int N>
 struct alignas(64) PacketRays {
-    float org[3][N];
+    float org[3][N], dir[3][N];
     float inv_near[3][N], inv_far[3][N];  ///< RayBoxPrecomp's conservative reciprocals
     float tmin[N];
     float best_t[N];                      ///< closest hit so far (starts at tmax)
-    float sx[N], sy[N];                   ///< watertight shear (WatertightRay)
-    WatertightRay w[N];
+    float sx[N], sy[N], sz[N];            ///< watertight shear of the lane's group (WatertightRay)
     std::uint32_t key[N];                 ///< direction sign bits | 8 x dominant axis: a group's key
     Hit hit[N];
 };
@@ -122,7 +127,7 @@ struct PacketKernels {
 
     /// The registers one group's traversal keeps: the lane constants as vectors.
     struct Group {
-        F org[3], inv_near[3], inv_far[3], tmin, best;
+        F org[3], inv_near[3], inv_far[3], tmin, best;  ///< best: the lanes' closest hits so far
         F sx, sy;
         int near_row[3], far_row[3];
         int kx, ky, kz;
@@ -165,7 +170,14 @@ struct PacketKernels {
             for (; to_scalar != 0; to_scalar &= to_scalar - 1) {
                 const int lane = __builtin_ctz(to_scalar);
                 TriangleHit h;
-                if (!intersect_watertight(rays[lane], p.w[lane], t, p.best_t[lane], h)) continue;
+                WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
+                w.kx = g.kx;
+                w.ky = g.ky;
+                w.kz = g.kz;
+                w.sx = p.sx[lane];
+                w.sy = p.sy[lane];
+                w.sz = p.sz[lane];
+                if (!intersect_watertight(rays[lane], w, t, p.best_t[lane], h)) continue;
                 if constexpr (AnyHit) {
                     alive &= ~(1u << lane);
                     mask &= ~(1u << lane);
@@ -185,23 +197,30 @@ struct PacketKernels {
     BOXWOOD_WIDE_TARGET static std::uint32_t trace_group(const WideBvh& bvh, const Ray* rays, PacketRays<N>& p,
                                                         std::uint32_t group) {
         const WideNode<W>* nodes = bvh.template nodes<W>();
-        const int lead = __builtin_ctz(group);
+        const std::uint32_t key = p.key[__builtin_ctz(group)];
         Group g;
         for (int a = 0; a < 3; ++a) {
             g.org[a] = L::load(p.org[a]);
             g.inv_near[a] = L::load(p.inv_near[a]);
             g.inv_far[a] = L::load(p.inv_far[a]);
-            const bool negative = (p.key[lead] >> a & 1u) != 0;
+            const bool negative = (key >> a & 1u) != 0;
             g.near_row[a] = negative ? a + 3 : a;
             g.far_row[a] = negative ? a : a + 3;
         }
         g.tmin = L::load(p.tmin);
         g.best = L::load(p.best_t);
-        g.sx = L::load(p.sx);
-        g.sy = L::load(p.sy);
-        g.kx = p.w[lead].kx;
-        g.ky = p.w[lead].ky;
-        g.kz = p.w[lead].kz;
+        // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
+        // down) and shear, the same divisions lane by lane.
+        g.kz = int(key >> 3);
+        g.kx = g.kz == 2 ? 0 : g.kz + 1;
+        g.ky = g.kx == 2 ? 0 : g.kx + 1;
+        if (key >> g.kz & 1u) std::swap(g.kx, g.ky);
+        const F dz = L::load(p.dir[g.kz]);
+        g.sx = L::div(L::load(p.dir[g.kx]), dz);
+        g.sy = L::div(L::load(p.dir[g.ky]), dz);
+        L::store(p.sx, g.sx);
+        L::store(p.sy, g.sy);
+        L::store(p.sz, L::div(L::set1(1.0f), dz));
 
         std::uint32_t alive = group;  // AnyHit: lanes still looking for an occluder
         Entry stack[(W - 1) * max_tree_depth + W];
@@ -277,35 +296,46 @@ struct PacketKernels {
         PacketRays<N> p;
         std::uint32_t packet = 0;
         for (int lane = 0; lane < N; ++lane) {
-            // Lanes past `count` or off get a harmless copy of lane 0's (or a default) values.
-            const bool on = (active >> lane & 1u) != 0;
-            const Ray& ray = lane < count ? rays[lane] : rays[0];
-            if (on && !is_valid_ray(ray)) {
+            // Lanes past `count` or off get a harmless ray (their results are never read).
+            bool on = (active >> lane & 1u) != 0;
+            if (on && !is_valid_ray(rays[lane])) {
                 if constexpr (!AnyHit) hits[lane] = Hit{};
-                continue;
+                on = false;
+            } else if (on && needs_exact_traversal(rays[lane])) {  // the single-ray kernel owns these
+                if constexpr (AnyHit) result |= bvh.occluded(rays[lane]) ? 1u << lane : 0u;
+                else hits[lane] = bvh.intersect(rays[lane]);
+                on = false;
             }
-            if (on && needs_exact_traversal(ray)) {  // the single-ray kernel owns these
-                if constexpr (AnyHit) result |= bvh.occluded(ray) ? 1u << lane : 0u;
-                else hits[lane] = bvh.intersect(ray);
-                continue;
-            }
-            const Ray lane_ray = on ? ray : Ray{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
-            const RayBoxPrecomp box(lane_ray);
-            const WatertightRay w(lane_ray);
+            const Ray lane_ray = on ? rays[lane] : Ray{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
             for (int a = 0; a < 3; ++a) {
-                p.org[a][lane] = box.org[a];
-                p.inv_near[a][lane] = box.inv_dir_near[a];
-                p.inv_far[a][lane] = box.inv_dir_far[a];
+                p.org[a][lane] = lane_ray.org[a];
+                p.dir[a][lane] = lane_ray.dir[a];
             }
             p.tmin[lane] = lane_ray.tmin;
             p.best_t[lane] = lane_ray.tmax;
-            p.sx[lane] = w.sx;
-            p.sy[lane] = w.sy;
-            p.w[lane] = w;
-            p.key[lane] = box.negative[0] | box.negative[1] << 1 | box.negative[2] << 2 | std::uint32_t(w.kz) << 3;
+            // signbit(d) is signbit(1 / d) (RayBoxPrecomp::negative), -0.0 included.
+            p.key[lane] = std::uint32_t(std::signbit(lane_ray.dir.x)) | std::uint32_t(std::signbit(lane_ray.dir.y)) << 1 |
+                          std::uint32_t(std::signbit(lane_ray.dir.z)) << 2 |
+                          std::uint32_t(max_abs_axis(lane_ray.dir)) << 3;
             p.hit[lane] = Hit{};
             if (on) packet |= 1u << lane;
         }
+        // RayBoxPrecomp's reciprocals, vectorized (IEEE division and products: the same bits).
+        for (int a = 0; a < 3; ++a) {
+            const F inv = L::div(L::set1(1.0f), L::load(p.dir[a]));
+            L::store(p.inv_near[a], L::mul(inv, L::set1(slab_entry_scale)));
+            L::store(p.inv_far[a], L::mul(inv, L::set1(slab_exit_scale)));
+        }
+#ifndef NDEBUG
+        for (std::uint32_t m = packet; m != 0; m &= m - 1) {
+            const int lane = __builtin_ctz(m);
+            const RayBoxPrecomp box(rays[lane]);
+            for (int a = 0; a < 3; ++a) {  // the packet's constants are the single-ray kernel's
+                BOXWOOD_CHECK(p.inv_near[a][lane] == box.inv_dir_near[a] && p.inv_far[a][lane] == box.inv_dir_far[a]);
+                BOXWOOD_CHECK((p.key[lane] >> a & 1u) == box.negative[a]);
+            }
+        }
+#endif
         while (packet != 0) {
             const std::uint32_t key = p.key[__builtin_ctz(packet)];
             std::uint32_t group = 0;
