@@ -17,16 +17,25 @@ namespace {
 struct Ymm {
     BW_INLINE __m256 cmp_le(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
     BW_INLINE __m256 abs(__m256 a) { return _mm256_and_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF))); }
-    BW_INLINE float reduce_min(__m256 a, std::uint32_t mask8) {
-        // Lanes off the mask become +inf, then a shuffle tree of minimums.
+    /// The lanes of mask8 as a vector mask.
+    BW_INLINE __m256 lanes(std::uint32_t mask8) {
         const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-        const __m256i on = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(mask8)), bit), bit);
-        const __m256 v = _mm256_blendv_ps(_mm256_set1_ps(infinity), a, _mm256_castsi256_ps(on));
+        return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(mask8)), bit), bit));
+    }
+    /// Lanes off the mask become +inf (-inf), then a shuffle tree of minimums (maximums).
+    BW_INLINE float reduce_min(__m256 a, std::uint32_t mask8) {
+        const __m256 v = _mm256_blendv_ps(_mm256_set1_ps(infinity), a, lanes(mask8));
         __m128 m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
         m = _mm_min_ps(m, _mm_movehl_ps(m, m));
-        m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
-        return _mm_cvtss_f32(m);
+        return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
     }
+    BW_INLINE float reduce_max(__m256 a, std::uint32_t mask8) {
+        const __m256 v = _mm256_blendv_ps(_mm256_set1_ps(-infinity), a, lanes(mask8));
+        __m128 m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+        m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+        return _mm_cvtss_f32(_mm_max_ss(m, _mm_shuffle_ps(m, m, 1)));
+    }
+    BW_INLINE __m256 sign(__m256 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }
 };
 
 template <int N>
@@ -46,6 +55,9 @@ struct Avx2Lanes<8> {
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+    BW_INLINE M ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
+    BW_INLINE F abs(F a) { return Ymm::abs(a); }
+    BW_INLINE M sign(F a) { return Ymm::sign(a); }
     BW_INLINE M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
     BW_INLINE M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
     BW_INLINE M eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
@@ -55,6 +67,7 @@ struct Avx2Lanes<8> {
     BW_INLINE M m_and(M a, M b) { return _mm256_and_ps(a, b); }
     BW_INLINE std::uint32_t bits(M m) { return std::uint32_t(_mm256_movemask_ps(m)); }
     BW_INLINE float reduce_min(F a, std::uint32_t mask) { return Ymm::reduce_min(a, mask); }
+    BW_INLINE float reduce_max(F a, std::uint32_t mask) { return Ymm::reduce_max(a, mask); }
 };
 
 /// 16 lanes: two ymm registers, lanes 0-7 in lo and 8-15 in hi.
@@ -77,6 +90,9 @@ struct Avx2Lanes<16> {
     BW_INLINE F max(F a, F b) { return {_mm256_max_ps(a.lo, b.lo), _mm256_max_ps(a.hi, b.hi)}; }
     BW_INLINE F min(F a, F b) { return {_mm256_min_ps(a.lo, b.lo), _mm256_min_ps(a.hi, b.hi)}; }
     BW_INLINE M le(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_LE_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_LE_OQ)}; }
+    BW_INLINE M ge(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_GE_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_GE_OQ)}; }
+    BW_INLINE F abs(F a) { return {Ymm::abs(a.lo), Ymm::abs(a.hi)}; }
+    BW_INLINE M sign(F a) { return {Ymm::sign(a.lo), Ymm::sign(a.hi)}; }
     BW_INLINE M lt(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_LT_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_LT_OQ)}; }
     BW_INLINE M gt(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_GT_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_GT_OQ)}; }
     BW_INLINE M eq(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_EQ_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_EQ_OQ)}; }
@@ -96,6 +112,11 @@ struct Avx2Lanes<16> {
         const float lo = (mask & 0xFFu) ? Ymm::reduce_min(a.lo, mask & 0xFFu) : infinity;
         const float hi = (mask >> 8) ? Ymm::reduce_min(a.hi, mask >> 8) : infinity;
         return lo < hi ? lo : hi;
+    }
+    BW_INLINE float reduce_max(F a, std::uint32_t mask) {
+        const float lo = (mask & 0xFFu) ? Ymm::reduce_max(a.lo, mask & 0xFFu) : -infinity;
+        const float hi = (mask >> 8) ? Ymm::reduce_max(a.hi, mask >> 8) : -infinity;
+        return lo > hi ? lo : hi;
     }
 };
 

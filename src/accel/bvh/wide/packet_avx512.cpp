@@ -15,6 +15,19 @@ namespace boxwood::bvh {
 namespace {
 
 #define BW_INLINE [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline
+#define BW_INLINE_FREE [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline
+
+/// Minimum / maximum of the 8 lanes of v (a shuffle tree).
+BW_INLINE_FREE float reduce8_min(__m256 v) {
+    __m128 m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+    m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+    return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
+}
+BW_INLINE_FREE float reduce8_max(__m256 v) {
+    __m128 m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+    m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+    return _mm_cvtss_f32(_mm_max_ss(m, _mm_shuffle_ps(m, m, 1)));
+}
 
 template <int N>
 struct Avx512Lanes;
@@ -34,6 +47,11 @@ struct Avx512Lanes<16> {
     BW_INLINE F max(F a, F b) { return _mm512_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm512_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+    BW_INLINE M ge(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
+    BW_INLINE F abs(F a) {
+        return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(0x7FFFFFFF)));
+    }
+    BW_INLINE M sign(F a) { return _mm512_cmplt_epi32_mask(_mm512_castps_si512(a), _mm512_setzero_si512()); }
     BW_INLINE M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
     BW_INLINE M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
     BW_INLINE M eq(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
@@ -46,16 +64,16 @@ struct Avx512Lanes<16> {
     BW_INLINE M m_and(M a, M b) { return M(a & b); }
     BW_INLINE std::uint32_t bits(M m) { return m; }
     BW_INLINE float reduce_min(F a, std::uint32_t mask) {
-        // Lanes off the mask become +inf, then a shuffle tree of minimums (GCC's
+        // Lanes off the mask become +inf, then the halves' minimum (GCC's
         // _mm512_mask_reduce_min_ps warns about its own uninitialized temporaries).
         const F v = _mm512_mask_blend_ps(__mmask16(mask), _mm512_set1_ps(infinity), a);
-        const __m256 h = _mm256_min_ps(_mm512_castps512_ps256(v),
-                                       _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
-        __m128 m = _mm_min_ps(_mm256_castps256_ps128(h), _mm256_extractf128_ps(h, 1));
-        m = _mm_min_ps(m, _mm_movehl_ps(m, m));
-        m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
-        return _mm_cvtss_f32(m);
+        return reduce8_min(_mm256_min_ps(_mm512_castps512_ps256(v), high_half(v)));
     }
+    BW_INLINE float reduce_max(F a, std::uint32_t mask) {
+        const F v = _mm512_mask_blend_ps(__mmask16(mask), _mm512_set1_ps(-infinity), a);
+        return reduce8_max(_mm256_max_ps(_mm512_castps512_ps256(v), high_half(v)));
+    }
+    BW_INLINE __m256 high_half(F v) { return _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)); }
 };
 
 /// 8 lanes: one ymm, AVX-512VL compares into mask registers.
@@ -73,6 +91,9 @@ struct Avx512Lanes<8> {
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+    BW_INLINE M ge(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_GE_OQ); }
+    BW_INLINE F abs(F a) { return _mm256_and_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF))); }
+    BW_INLINE M sign(F a) { return _mm256_cmplt_epi32_mask(_mm256_castps_si256(a), _mm256_setzero_si256()); }
     BW_INLINE M lt(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_LT_OQ); }
     BW_INLINE M gt(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_GT_OQ); }
     BW_INLINE M eq(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
@@ -85,16 +106,15 @@ struct Avx512Lanes<8> {
     BW_INLINE M m_and(M a, M b) { return M(a & b); }
     BW_INLINE std::uint32_t bits(M m) { return m; }
     BW_INLINE float reduce_min(F a, std::uint32_t mask) {
-        // Lanes off the mask become +inf, then a shuffle tree of minimums.
-        F v = _mm256_mask_blend_ps(__mmask8(mask), _mm256_set1_ps(infinity), a);
-        __m128 m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-        m = _mm_min_ps(m, _mm_movehl_ps(m, m));
-        m = _mm_min_ss(m, _mm_shuffle_ps(m, m, 1));
-        return _mm_cvtss_f32(m);
+        return reduce8_min(_mm256_mask_blend_ps(__mmask8(mask), _mm256_set1_ps(infinity), a));
+    }
+    BW_INLINE float reduce_max(F a, std::uint32_t mask) {
+        return reduce8_max(_mm256_mask_blend_ps(__mmask8(mask), _mm256_set1_ps(-infinity), a));
     }
 };
 
 #undef BW_INLINE
+#undef BW_INLINE_FREE
 
 }  // namespace
 

@@ -22,6 +22,7 @@
 ///    its watertight axis permutation; mixed packets run one traversal per group. Invalid rays
 ///    miss; rays that need_exact_traversal() (tmin < 0, denormal direction) take the single-ray
 ///    kernel, which owns that case.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -78,6 +79,7 @@ struct ScalarLanes {
     static F max(F a, F b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
     static F min(F a, F b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
     static M le(F a, F b) { return cmp(a, b, [](float x, float y) { return x <= y; }); }
+    static M ge(F a, F b) { return cmp(a, b, [](float x, float y) { return x >= y; }); }
     static M lt(F a, F b) { return cmp(a, b, [](float x, float y) { return x < y; }); }
     static M gt(F a, F b) { return cmp(a, b, [](float x, float y) { return x > y; }); }
     static M eq(F a, F b) { return cmp(a, b, [](float x, float y) { return x == y; }); }
@@ -86,6 +88,17 @@ struct ScalarLanes {
     static M finite(F a) {
         M m = 0;
         for (int i = 0; i < N; ++i) m |= M(std::fabs(a.v[i]) < infinity) << i;
+        return m;
+    }
+    static F abs(F a) {
+        F r;
+        for (int i = 0; i < N; ++i) r.v[i] = std::fabs(a.v[i]);
+        return r;
+    }
+    /// Lanes whose sign bit is set (-0.0 included).
+    static M sign(F a) {
+        M m = 0;
+        for (int i = 0; i < N; ++i) m |= M(std::signbit(a.v[i])) << i;
         return m;
     }
     static M m_or(M a, M b) { return a | b; }
@@ -98,6 +111,13 @@ struct ScalarLanes {
             if ((mask >> i & 1u) && a.v[i] < r) r = a.v[i];
         return r;
     }
+    /// Largest lane of `a` among the bits of `mask` (mask != 0).
+    static float reduce_max(F a, std::uint32_t mask) {
+        float r = -infinity;
+        for (int i = 0; i < N; ++i)
+            if ((mask >> i & 1u) && a.v[i] > r) r = a.v[i];
+        return r;
+    }
 };
 
 /// Per-lane constants of a packet, in lane-major arrays (structure of arrays).
@@ -108,11 +128,21 @@ struct alignas(64) PacketRays {
     float tmin[N];
     float best_t[N];                      ///< closest hit so far (starts at tmax)
     float sx[N], sy[N], sz[N];            ///< watertight shear of the lane's group (WatertightRay)
-    std::uint32_t key[N];                 ///< direction sign bits | 8 x dominant axis: a group's key
     Hit hit[N];
 };
 
-template <int W, int N, class L>
+/// The group's frustum: interval bounds over its lanes of the slab test's inputs, so one
+/// interval test per node culls the children no lane can enter (see frustum_test()).
+struct Frustum {
+    bool enabled = false;  ///< every lane's reciprocals finite and nonzero (no 0 * inf)
+    float org_lo[3], org_hi[3];
+    float near_lo[3], near_hi[3];  ///< inv_dir_near over the lanes
+    float far_lo[3], far_hi[3];    ///< inv_dir_far over the lanes
+    float tmin_lo = 0.0f;
+    float best_hi = 0.0f;          ///< the largest closest-hit-so-far among the lanes
+};
+
+template <int W, int N, class L, class CL>
 struct PacketKernels {
     using F = typename L::F;
     using M = typename L::M;
@@ -131,73 +161,139 @@ struct PacketKernels {
         F sx, sy;
         int near_row[3], far_row[3];
         int kx, ky, kz;
+        Frustum fr;
     };
 
-    /// A leaf's triangles against the lanes in `mask` (watertight test; see the file comment).
-    /// With AnyHit, lanes that hit leave `alive` and `mask`. Returns true when a best_t changed.
-    template <bool AnyHit>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
-        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, std::uint32_t& mask, const Ray* rays,
-        PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
-        const Triangle* tris = bvh.triangles().data();
-        const std::uint32_t* prim_ids = bvh.prim_ids().data();
-        // Block leaves (SIMD ISAs) store their triangles consecutively in triangles() too.
-        const std::uint32_t first = bvh.block_leaves() ? bvh.blocks()[ref].tri[0] : ref;
+    /// Bit i set unless no lane of the group can enter child i. Each lane's slab test computes
+    /// t = round(round(plane - org) * inv); rounding is monotonic, so the same operations on the
+    /// ends of the lanes' intervals of org and inv bound every lane's t (the extreme of the four
+    /// corner products): entry >= the largest lower bound, exit <= the smallest upper bound. When
+    /// the bounds cross, every lane's own test fails. Child-parallel (CL has W lanes).
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline std::uint32_t frustum_test(const WideNode<W>& node,
+                                                                                        const Group& g) {
+        using C = typename CL::F;
+        const Frustum& f = g.fr;
+        C t0 = CL::set1(f.tmin_lo), t1 = CL::set1(f.best_hi);
+        for (int a = 0; a < 3; ++a) {
+            const C pn = CL::load(node.bounds[g.near_row[a]]);
+            const C xn_lo = CL::sub(pn, CL::set1(f.org_hi[a])), xn_hi = CL::sub(pn, CL::set1(f.org_lo[a]));
+            const C in_lo = CL::set1(f.near_lo[a]), in_hi = CL::set1(f.near_hi[a]);
+            const C near_lo = CL::min(CL::min(CL::mul(xn_lo, in_lo), CL::mul(xn_lo, in_hi)),
+                                      CL::min(CL::mul(xn_hi, in_lo), CL::mul(xn_hi, in_hi)));
+            const C pf = CL::load(node.bounds[g.far_row[a]]);
+            const C xf_lo = CL::sub(pf, CL::set1(f.org_hi[a])), xf_hi = CL::sub(pf, CL::set1(f.org_lo[a]));
+            const C if_lo = CL::set1(f.far_lo[a]), if_hi = CL::set1(f.far_hi[a]);
+            const C far_hi = CL::max(CL::max(CL::mul(xf_lo, if_lo), CL::mul(xf_lo, if_hi)),
+                                     CL::max(CL::mul(xf_hi, if_lo), CL::mul(xf_hi, if_hi)));
+            t0 = CL::max(near_lo, t0);
+            t1 = CL::min(far_hi, t1);
+        }
+        return CL::bits(CL::le(t0, t1));
+    }
+
+    /// Sets up g.fr over the lanes of `group` (disabled when a reciprocal is inf or 0).
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void make_frustum(const Group& g, std::uint32_t group,
+                                                                              Frustum& f) {
+        std::uint32_t usable = group;
         const F zero = L::set1(0.0f);
+        for (int a = 0; a < 3; ++a) {
+            f.org_lo[a] = L::reduce_min(g.org[a], group);
+            f.org_hi[a] = L::reduce_max(g.org[a], group);
+            f.near_lo[a] = L::reduce_min(g.inv_near[a], group);
+            f.near_hi[a] = L::reduce_max(g.inv_near[a], group);
+            f.far_lo[a] = L::reduce_min(g.inv_far[a], group);
+            f.far_hi[a] = L::reduce_max(g.inv_far[a], group);
+            usable &= L::bits(L::finite(g.inv_near[a])) & L::bits(L::finite(g.inv_far[a])) &
+                      L::bits(L::neq(g.inv_near[a], zero)) & L::bits(L::neq(g.inv_far[a], zero));
+        }
+        f.enabled = usable == group;
+        f.tmin_lo = L::reduce_min(g.tmin, group);
+        f.best_hi = L::reduce_max(g.best, group);
+    }
+
+    /// One triangle (coordinate k at c[k * stride]: p0 x y z, p1, p2) against the lanes in
+    /// `mask` (watertight test; see the file comment). With AnyHit, lanes that hit leave `alive`
+    /// and `mask`. Returns true when a lane's best_t changed.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle(
+        const float* c, int stride, const Triangle& tri, std::uint32_t prim, std::uint32_t& mask, const Ray* rays,
+        PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
+        const F zero = L::set1(0.0f);
+        // a = p0 - org (then b, c) in the permuted axes, sheared: intersect_watertight's floats.
+        const F a_z = L::sub(L::set1(c[(0 + g.kz) * stride]), g.org[g.kz]);
+        const F b_z = L::sub(L::set1(c[(3 + g.kz) * stride]), g.org[g.kz]);
+        const F c_z = L::sub(L::set1(c[(6 + g.kz) * stride]), g.org[g.kz]);
+        const F ax = L::sub(L::sub(L::set1(c[(0 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, a_z));
+        const F ay = L::sub(L::sub(L::set1(c[(0 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, a_z));
+        const F bx = L::sub(L::sub(L::set1(c[(3 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, b_z));
+        const F by = L::sub(L::sub(L::set1(c[(3 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, b_z));
+        const F cx = L::sub(L::sub(L::set1(c[(6 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, c_z));
+        const F cy = L::sub(L::sub(L::set1(c[(6 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, c_z));
+        const F eu = L::sub(L::mul(cx, by), L::mul(cy, bx));
+        const F ev = L::sub(L::mul(ax, cy), L::mul(ay, cx));
+        const F ew = L::sub(L::mul(bx, ay), L::mul(by, ax));
+        const F det = L::add(L::add(eu, ev), ew);
+        const M any_zero = L::m_or(L::m_or(L::eq(eu, zero), L::eq(ev, zero)), L::eq(ew, zero));
+        const M neg = L::m_or(L::m_or(L::lt(eu, zero), L::lt(ev, zero)), L::lt(ew, zero));
+        const M pos = L::m_or(L::m_or(L::gt(eu, zero), L::gt(ev, zero)), L::gt(ew, zero));
+        const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero));
+        // Lanes for the scalar test: inside, or an exact zero edge function, or not finite.
+        std::uint32_t to_scalar = (inside | L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
         bool changed = false;
-        for (std::uint32_t j = first; j < first + count; ++j) {
-            const Triangle& t = tris[j];
-            // a = p0 - org (then b, c) in the permuted axes, sheared: intersect_watertight's floats.
-            const F a_z = L::sub(L::set1(t.p0[g.kz]), g.org[g.kz]);
-            const F b_z = L::sub(L::set1(t.p1[g.kz]), g.org[g.kz]);
-            const F c_z = L::sub(L::set1(t.p2[g.kz]), g.org[g.kz]);
-            const F ax = L::sub(L::sub(L::set1(t.p0[g.kx]), g.org[g.kx]), L::mul(g.sx, a_z));
-            const F ay = L::sub(L::sub(L::set1(t.p0[g.ky]), g.org[g.ky]), L::mul(g.sy, a_z));
-            const F bx = L::sub(L::sub(L::set1(t.p1[g.kx]), g.org[g.kx]), L::mul(g.sx, b_z));
-            const F by = L::sub(L::sub(L::set1(t.p1[g.ky]), g.org[g.ky]), L::mul(g.sy, b_z));
-            const F cx = L::sub(L::sub(L::set1(t.p2[g.kx]), g.org[g.kx]), L::mul(g.sx, c_z));
-            const F cy = L::sub(L::sub(L::set1(t.p2[g.ky]), g.org[g.ky]), L::mul(g.sy, c_z));
-            const F eu = L::sub(L::mul(cx, by), L::mul(cy, bx));
-            const F ev = L::sub(L::mul(ax, cy), L::mul(ay, cx));
-            const F ew = L::sub(L::mul(bx, ay), L::mul(by, ax));
-            const F det = L::add(L::add(eu, ev), ew);
-            const M any_zero = L::m_or(L::m_or(L::eq(eu, zero), L::eq(ev, zero)), L::eq(ew, zero));
-            const M neg = L::m_or(L::m_or(L::lt(eu, zero), L::lt(ev, zero)), L::lt(ew, zero));
-            const M pos = L::m_or(L::m_or(L::gt(eu, zero), L::gt(ev, zero)), L::gt(ew, zero));
-            const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero));
-            // Lanes for the scalar test: inside, or an exact zero edge function, or not finite.
-            std::uint32_t to_scalar = (inside | L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
-            for (; to_scalar != 0; to_scalar &= to_scalar - 1) {
-                const int lane = __builtin_ctz(to_scalar);
-                TriangleHit h;
-                WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
-                w.kx = g.kx;
-                w.ky = g.ky;
-                w.kz = g.kz;
-                w.sx = p.sx[lane];
-                w.sy = p.sy[lane];
-                w.sz = p.sz[lane];
-                if (!intersect_watertight(rays[lane], w, t, p.best_t[lane], h)) continue;
-                if constexpr (AnyHit) {
-                    alive &= ~(1u << lane);
-                    mask &= ~(1u << lane);
-                } else {
-                    changed |= keep_closest(h, prim_ids[j], p.best_t[lane], p.hit[lane]);
-                }
-            }
+        for (; to_scalar != 0; to_scalar &= to_scalar - 1) {
+            const int lane = __builtin_ctz(to_scalar);
+            WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
+            w.kx = g.kx;
+            w.ky = g.ky;
+            w.kz = g.kz;
+            w.sx = p.sx[lane];
+            w.sy = p.sy[lane];
+            w.sz = p.sz[lane];
+            TriangleHit h;
+            if (!intersect_watertight(rays[lane], w, tri, p.best_t[lane], h)) continue;
             if constexpr (AnyHit) {
-                if (mask == 0) break;
+                alive &= ~(1u << lane);
+                mask &= ~(1u << lane);
+            } else {
+                changed |= keep_closest(h, prim, p.best_t[lane], p.hit[lane]);
             }
         }
         return changed;
     }
 
-    /// One group: lanes of `group` share direction signs and the watertight permutation.
+    /// A leaf's `count` triangles at `ref` (its first block with block leaves, else its first
+    /// triangle) against the lanes in `mask`. Returns true when a lane's best_t changed.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
+        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, std::uint32_t& mask, const Ray* rays,
+        PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
+        const Triangle* tris = bvh.triangles().data();
+        bool changed = false;
+        if (bvh.block_leaves()) {  // the SIMD ISAs: coordinates from the leaf's TriBlock4s
+            const TriBlock4* blocks = bvh.blocks() + ref;
+            for (std::uint32_t j = 0; j < count; ++j) {
+                const TriBlock4& b = blocks[j / 4];
+                const std::uint32_t lane = j % 4;
+                changed |= test_triangle<AnyHit>(&b.p[0][lane], 4, tris[b.tri[lane]], b.prim[lane], mask, rays, p,
+                                                 g, alive);
+                if (AnyHit && mask == 0) break;
+            }
+        } else {
+            const std::uint32_t* prim_ids = bvh.prim_ids().data();
+            for (std::uint32_t j = ref; j < ref + count; ++j) {
+                changed |= test_triangle<AnyHit>(&tris[j].p0.x, 1, tris[j], prim_ids[j], mask, rays, p, g, alive);
+                if (AnyHit && mask == 0) break;
+            }
+        }
+        return changed;
+    }
+
+    /// One group: lanes of `group` share direction signs and the watertight permutation, `key`:
+    /// the signs (bit a set: negative on axis a) | 8 x the dominant axis.
     template <bool AnyHit>
     BOXWOOD_WIDE_TARGET static std::uint32_t trace_group(const WideBvh& bvh, const Ray* rays, PacketRays<N>& p,
-                                                        std::uint32_t group) {
+                                                        std::uint32_t group, std::uint32_t key) {
         const WideNode<W>* nodes = bvh.template nodes<W>();
-        const std::uint32_t key = p.key[__builtin_ctz(group)];
         Group g;
         for (int a = 0; a < 3; ++a) {
             g.org[a] = L::load(p.org[a]);
@@ -221,6 +317,7 @@ struct PacketKernels {
         L::store(p.sx, g.sx);
         L::store(p.sy, g.sy);
         L::store(p.sz, L::div(L::set1(1.0f), dz));
+        make_frustum(g, group, g.fr);
 
         std::uint32_t alive = group;  // AnyHit: lanes still looking for an occluder
         Entry stack[(W - 1) * max_tree_depth + W];
@@ -233,7 +330,11 @@ struct PacketKernels {
                 const WideNode<W>& node = nodes[cur.ref];
                 Entry hits[W];
                 int n = 0;
-                for (int i = 0; i < W; ++i) {
+                // The frustum culls most children for coherent lanes at the cost of one test
+                // (empty slots fail it too); the lanes' own tests then run on the survivors.
+                std::uint32_t children = g.fr.enabled ? frustum_test(node, g) : (1u << W) - 1u;
+                for (; children != 0; children &= children - 1) {
+                    const int i = __builtin_ctz(children);
                     if (node.is_empty(i)) break;  // the collapser fills slots from the front
                     F t0 = g.tmin, t1 = g.best;
                     for (int a = 0; a < 3; ++a) {
@@ -259,7 +360,10 @@ struct PacketKernels {
                     continue;
                 }
             } else {
-                if (test_leaf<AnyHit>(bvh, cur.ref, cur.count, cur.mask, rays, p, g, alive)) g.best = L::load(p.best_t);
+                if (test_leaf<AnyHit>(bvh, cur.ref, cur.count, cur.mask, rays, p, g, alive)) {
+                    g.best = L::load(p.best_t);
+                    g.fr.best_hi = L::reduce_max(g.best, group);
+                }
                 if constexpr (AnyHit) {
                     if (alive == 0) break;
                 }
@@ -287,62 +391,85 @@ struct PacketKernels {
     BOXWOOD_WIDE_TARGET static std::uint32_t run(const WideBvh& bvh, const Ray* rays, int count,
                                                  std::uint32_t active, Hit* hits) {
         active &= count >= 32 ? 0xFFFFFFFFu : (1u << count) - 1u;
-        std::uint32_t result = 0;
         if (bvh.node_count() == 0) {
             if constexpr (!AnyHit)
                 for (std::uint32_t m = active; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = Hit{};
             return 0;
         }
         PacketRays<N> p;
-        std::uint32_t packet = 0;
+        // Transpose to lanes; lanes off get a harmless ray (their results are never read).
+        const Ray idle{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
         for (int lane = 0; lane < N; ++lane) {
-            // Lanes past `count` or off get a harmless ray (their results are never read).
-            bool on = (active >> lane & 1u) != 0;
-            if (on && !is_valid_ray(rays[lane])) {
-                if constexpr (!AnyHit) hits[lane] = Hit{};
-                on = false;
-            } else if (on && needs_exact_traversal(rays[lane])) {  // the single-ray kernel owns these
-                if constexpr (AnyHit) result |= bvh.occluded(rays[lane]) ? 1u << lane : 0u;
-                else hits[lane] = bvh.intersect(rays[lane]);
-                on = false;
-            }
-            const Ray lane_ray = on ? rays[lane] : Ray{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
+            const Ray& r = (active >> lane & 1u) ? rays[lane] : idle;
             for (int a = 0; a < 3; ++a) {
-                p.org[a][lane] = lane_ray.org[a];
-                p.dir[a][lane] = lane_ray.dir[a];
+                p.org[a][lane] = r.org[a];
+                p.dir[a][lane] = r.dir[a];
             }
-            p.tmin[lane] = lane_ray.tmin;
-            p.best_t[lane] = lane_ray.tmax;
-            // signbit(d) is signbit(1 / d) (RayBoxPrecomp::negative), -0.0 included.
-            p.key[lane] = std::uint32_t(std::signbit(lane_ray.dir.x)) | std::uint32_t(std::signbit(lane_ray.dir.y)) << 1 |
-                          std::uint32_t(std::signbit(lane_ray.dir.z)) << 2 |
-                          std::uint32_t(max_abs_axis(lane_ray.dir)) << 3;
-            p.hit[lane] = Hit{};
-            if (on) packet |= 1u << lane;
+            p.tmin[lane] = r.tmin;
+            p.best_t[lane] = r.tmax;
         }
+        // is_valid_ray() and needs_exact_traversal() (core/ray.h) lane by lane.
+        const F zero = L::set1(0.0f);
+        const F o[3] = {L::load(p.org[0]), L::load(p.org[1]), L::load(p.org[2])};
+        const F d[3] = {L::load(p.dir[0]), L::load(p.dir[1]), L::load(p.dir[2])};
+        const F tmin = L::load(p.tmin), tmax = L::load(p.best_t);
+        std::uint32_t valid = L::bits(L::eq(tmin, tmin)) & L::bits(L::eq(tmax, tmax));
+        std::uint32_t zero_dir = ~0u, exact = L::bits(L::lt(tmin, zero));
+        for (int a = 0; a < 3; ++a) {
+            valid &= L::bits(L::finite(o[a])) & L::bits(L::finite(d[a]));
+            zero_dir &= L::bits(L::eq(d[a], zero));
+            exact |= L::bits(L::neq(d[a], zero)) & L::bits(L::lt(L::abs(d[a]), L::set1(1e-37f)));
+        }
+        valid &= ~zero_dir & active;
+        std::uint32_t result = 0;
+        if constexpr (!AnyHit)
+            for (std::uint32_t m = active & ~valid; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = Hit{};  // invalid: miss
+        for (std::uint32_t m = valid & exact; m != 0; m &= m - 1) {  // the single-ray kernel owns these
+            const int lane = __builtin_ctz(m);
+            if constexpr (AnyHit) result |= bvh.occluded(rays[lane]) ? 1u << lane : 0u;
+            else hits[lane] = bvh.intersect(rays[lane]);
+        }
+        std::uint32_t packet = valid & ~exact;
+        if (packet == 0) return result;
+        for (std::uint32_t m = packet; m != 0; m &= m - 1) p.hit[__builtin_ctz(m)] = Hit{};
         // RayBoxPrecomp's reciprocals, vectorized (IEEE division and products: the same bits).
         for (int a = 0; a < 3; ++a) {
-            const F inv = L::div(L::set1(1.0f), L::load(p.dir[a]));
+            const F inv = L::div(L::set1(1.0f), d[a]);
             L::store(p.inv_near[a], L::mul(inv, L::set1(slab_entry_scale)));
             L::store(p.inv_far[a], L::mul(inv, L::set1(slab_exit_scale)));
         }
+        // Group keys: signbit(d) is signbit(1 / d) (RayBoxPrecomp::negative, -0.0 included); the
+        // dominant axis is max_abs_axis(d) (WatertightRay::kz).
+        const std::uint32_t negative[3] = {L::bits(L::sign(d[0])), L::bits(L::sign(d[1])), L::bits(L::sign(d[2]))};
+        const F ax = L::abs(d[0]), ay = L::abs(d[1]), az = L::abs(d[2]);
+        const std::uint32_t x_ge_y = L::bits(L::ge(ax, ay)), x_ge_z = L::bits(L::ge(ax, az));
+        const std::uint32_t y_ge_z = L::bits(L::ge(ay, az));
+        const std::uint32_t dominant[3] = {x_ge_y & x_ge_z, ~x_ge_y & y_ge_z, ~(x_ge_y & x_ge_z) & ~(~x_ge_y & y_ge_z)};
 #ifndef NDEBUG
         for (std::uint32_t m = packet; m != 0; m &= m - 1) {
             const int lane = __builtin_ctz(m);
             const RayBoxPrecomp box(rays[lane]);
+            BOXWOOD_CHECK(is_valid_ray(rays[lane]) && !needs_exact_traversal(rays[lane]));
+            BOXWOOD_CHECK(dominant[max_abs_axis(rays[lane].dir)] >> lane & 1u);
             for (int a = 0; a < 3; ++a) {  // the packet's constants are the single-ray kernel's
                 BOXWOOD_CHECK(p.inv_near[a][lane] == box.inv_dir_near[a] && p.inv_far[a][lane] == box.inv_dir_far[a]);
-                BOXWOOD_CHECK((p.key[lane] >> a & 1u) == box.negative[a]);
+                BOXWOOD_CHECK((negative[a] >> lane & 1u) == box.negative[a]);
             }
         }
 #endif
         while (packet != 0) {
-            const std::uint32_t key = p.key[__builtin_ctz(packet)];
-            std::uint32_t group = 0;
-            for (std::uint32_t m = packet; m != 0; m &= m - 1)
-                if (p.key[__builtin_ctz(m)] == key) group |= 1u << __builtin_ctz(m);
+            const int lead = __builtin_ctz(packet);
+            std::uint32_t group = packet, key = 0;
+            for (int a = 0; a < 3; ++a) {
+                const std::uint32_t neg = negative[a] >> lead & 1u;
+                group &= neg ? negative[a] : ~negative[a];
+                key |= neg << a;
+            }
+            const int kz = (dominant[0] >> lead & 1u) ? 0 : (dominant[1] >> lead & 1u) ? 1 : 2;
+            group &= dominant[kz];
+            key |= std::uint32_t(kz) << 3;
             packet &= ~group;
-            result |= trace_group<AnyHit>(bvh, rays, p, group);
+            result |= trace_group<AnyHit>(bvh, rays, p, group, key);
             if constexpr (!AnyHit)
                 for (std::uint32_t m = group; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = p.hit[__builtin_ctz(m)];
         }
@@ -359,14 +486,16 @@ struct PacketKernels {
     }
 };
 
-/// The packet kernels of one ISA for width 4 or 8: PacketLanes<N> are its lane operations.
+/// The packet kernels of one ISA for width 4 or 8: PacketLanes<N> are its lane operations
+/// (rays), PacketLanes<8> also the frustum's over the 8 children of a node (ScalarLanes<4> for 4).
 template <template <int> class PacketLanes>
 WideBvh::PacketKernelSet select_packet_kernels(int width) {
-    if (width == 4)
-        return {&PacketKernels<4, 8, PacketLanes<8>>::intersect, &PacketKernels<4, 8, PacketLanes<8>>::occluded,
-                &PacketKernels<4, 16, PacketLanes<16>>::intersect, &PacketKernels<4, 16, PacketLanes<16>>::occluded};
-    return {&PacketKernels<8, 8, PacketLanes<8>>::intersect, &PacketKernels<8, 8, PacketLanes<8>>::occluded,
-            &PacketKernels<8, 16, PacketLanes<16>>::intersect, &PacketKernels<8, 16, PacketLanes<16>>::occluded};
+    using K4_8 = PacketKernels<4, 8, PacketLanes<8>, ScalarLanes<4>>;
+    using K4_16 = PacketKernels<4, 16, PacketLanes<16>, ScalarLanes<4>>;
+    using K8_8 = PacketKernels<8, 8, PacketLanes<8>, PacketLanes<8>>;
+    using K8_16 = PacketKernels<8, 16, PacketLanes<16>, PacketLanes<8>>;
+    if (width == 4) return {&K4_8::intersect, &K4_8::occluded, &K4_16::intersect, &K4_16::occluded};
+    return {&K8_8::intersect, &K8_8::occluded, &K8_16::intersect, &K8_16::occluded};
 }
 
 }  // namespace boxwood::bvh
