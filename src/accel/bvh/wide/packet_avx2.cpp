@@ -5,6 +5,7 @@
 #include <immintrin.h>
 #define BOXWOOD_WIDE_TARGET __attribute__((target("avx2")))
 #include "wide/packet_traverse.h"
+#include "wide/transpose8.h"
 #include "wide/wide_kernels.h"
 
 namespace boxwood::bvh {
@@ -52,6 +53,7 @@ struct Avx2Lanes<8> {
     BW_INLINE F mul(F a, F b) { return _mm256_mul_ps(a, b); }
     BW_INLINE F div(F a, F b) { return _mm256_div_ps(a, b); }
     BW_INLINE void store(float* p, F a) { _mm256_store_ps(p, a); }
+    BW_INLINE void load_rays(const Ray* const* rays, F column[8]) { transpose_rays8(rays, column); }
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
@@ -86,6 +88,12 @@ struct Avx2Lanes<16> {
     BW_INLINE void store(float* p, F a) {
         _mm256_store_ps(p, a.lo);
         _mm256_store_ps(p + 8, a.hi);
+    }
+    BW_INLINE void load_rays(const Ray* const* rays, F column[8]) {
+        __m256 lo[8], hi[8];
+        transpose_rays8(rays, lo);
+        transpose_rays8(rays + 8, hi);
+        for (int f = 0; f < 8; ++f) column[f] = {lo[f], hi[f]};
     }
     BW_INLINE F max(F a, F b) { return {_mm256_max_ps(a.lo, b.lo), _mm256_max_ps(a.hi, b.hi)}; }
     BW_INLINE F min(F a, F b) { return {_mm256_min_ps(a.lo, b.lo), _mm256_min_ps(a.hi, b.hi)}; }

@@ -8,6 +8,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define BOXWOOD_WIDE_TARGET __attribute__((target("avx2,avx512f,avx512vl")))
 #include "wide/packet_traverse.h"
+#include "wide/transpose8.h"
 #include "wide/wide_kernels.h"
 
 namespace boxwood::bvh {
@@ -44,6 +45,14 @@ struct Avx512Lanes<16> {
     BW_INLINE F mul(F a, F b) { return _mm512_mul_ps(a, b); }
     BW_INLINE F div(F a, F b) { return _mm512_div_ps(a, b); }
     BW_INLINE void store(float* p, F a) { _mm512_store_ps(p, a); }
+    BW_INLINE void load_rays(const Ray* const* rays, F column[8]) {
+        __m256 lo[8], hi[8];
+        transpose_rays8(rays, lo);
+        transpose_rays8(rays + 8, hi);
+        for (int f = 0; f < 8; ++f)
+            column[f] = _mm512_castpd_ps(
+                _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo[f])), _mm256_castps_pd(hi[f]), 1));
+    }
     BW_INLINE F max(F a, F b) { return _mm512_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm512_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
@@ -88,6 +97,7 @@ struct Avx512Lanes<8> {
     BW_INLINE F mul(F a, F b) { return _mm256_mul_ps(a, b); }
     BW_INLINE F div(F a, F b) { return _mm256_div_ps(a, b); }
     BW_INLINE void store(float* p, F a) { _mm256_store_ps(p, a); }
+    BW_INLINE void load_rays(const Ray* const* rays, F column[8]) { transpose_rays8(rays, column); }
     BW_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
     BW_INLINE F min(F a, F b) { return _mm256_min_ps(a, b); }
     BW_INLINE M le(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_LE_OQ); }

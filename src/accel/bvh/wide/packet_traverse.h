@@ -76,6 +76,14 @@ struct ScalarLanes {
     static void store(float* p, F a) {
         for (int i = 0; i < N; ++i) p[i] = a.v[i];
     }
+    /// column[f] lane k = field f (ox oy oz tmin dx dy dz tmax) of *rays[k].
+    static void load_rays(const Ray* const* rays, F column[8]) {
+        for (int k = 0; k < N; ++k) {
+            const Ray& r = *rays[k];
+            const float field[8] = {r.org.x, r.org.y, r.org.z, r.tmin, r.dir.x, r.dir.y, r.dir.z, r.tmax};
+            for (int f = 0; f < 8; ++f) column[f].v[k] = field[f];
+        }
+    }
     static F max(F a, F b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
     static F min(F a, F b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
     static M le(F a, F b) { return cmp(a, b, [](float x, float y) { return x <= y; }); }
@@ -124,6 +132,7 @@ struct ScalarLanes {
 template <int N>
 struct alignas(64) PacketRays {
     float org[3][N], dir[3][N];
+    float inv_dir[3][N];                  ///< 1 / dir
     float inv_near[3][N], inv_far[3][N];  ///< RayBoxPrecomp's conservative reciprocals
     float tmin[N];
     float best_t[N];                      ///< closest hit so far (starts at tmax)
@@ -170,7 +179,7 @@ struct PacketKernels {
     /// corner products): entry >= the largest lower bound, exit <= the smallest upper bound. When
     /// the bounds cross, every lane's own test fails. Child-parallel (CL has W lanes).
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline std::uint32_t frustum_test(const WideNode<W>& node,
-                                                                                        const Group& g) {
+                                                                                        const Group& g, float* t_lo) {
         using C = typename CL::F;
         const Frustum& f = g.fr;
         C t0 = CL::set1(f.tmin_lo), t1 = CL::set1(f.best_hi);
@@ -188,21 +197,49 @@ struct PacketKernels {
             t0 = CL::max(near_lo, t0);
             t1 = CL::min(far_hi, t1);
         }
+        CL::store(t_lo, t0);
         return CL::bits(CL::le(t0, t1));
     }
 
+    /// Child i's box against every lane: intersect_box()'s operations with each lane's own
+    /// constants and closest hit. Returns the lanes that enter it and their entry distances.
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline std::pair<std::uint32_t, F> lane_test(
+        const WideNode<W>& node, int i, const Group& g) {
+        F t0 = g.tmin, t1 = g.best;
+        for (int a = 0; a < 3; ++a) {
+            const F t_near = L::mul(L::sub(L::set1(node.bounds[g.near_row[a]][i]), g.org[a]), g.inv_near[a]);
+            const F t_far = L::mul(L::sub(L::set1(node.bounds[g.far_row[a]][i]), g.org[a]), g.inv_far[a]);
+            t0 = L::max(t_near, t0);
+            t1 = L::min(t_far, t1);
+        }
+        return {L::bits(L::le(t0, t1)), t0};
+    }
+
+    /// Adds e to hits[0 .. n), kept sorted far to near (the nearest last, popped first).
+    [[gnu::always_inline]] static inline void insert_sorted(Entry* hits, int& n, const Entry& e) {
+        int k = n++;
+        while (k > 0 && hits[k - 1].t_min < e.t_min) {
+            hits[k] = hits[k - 1];
+            --k;
+        }
+        hits[k] = e;
+    }
+
     /// Sets up g.fr over the lanes of `group` (disabled when a reciprocal is inf or 0).
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void make_frustum(const Group& g, std::uint32_t group,
-                                                                              Frustum& f) {
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void make_frustum(const Group& g, const F* inv_dir,
+                                                                              std::uint32_t group, Frustum& f) {
         std::uint32_t usable = group;
         const F zero = L::set1(0.0f);
         for (int a = 0; a < 3; ++a) {
             f.org_lo[a] = L::reduce_min(g.org[a], group);
             f.org_hi[a] = L::reduce_max(g.org[a], group);
-            f.near_lo[a] = L::reduce_min(g.inv_near[a], group);
-            f.near_hi[a] = L::reduce_max(g.inv_near[a], group);
-            f.far_lo[a] = L::reduce_min(g.inv_far[a], group);
-            f.far_hi[a] = L::reduce_max(g.inv_far[a], group);
+            // inv_near and inv_far are the lane's inv_dir times a positive constant; rounding
+            // is monotonic, so their extremes are the scaled extremes of inv_dir (same bits).
+            const float inv_lo = L::reduce_min(inv_dir[a], group), inv_hi = L::reduce_max(inv_dir[a], group);
+            f.near_lo[a] = inv_lo * slab_entry_scale;
+            f.near_hi[a] = inv_hi * slab_entry_scale;
+            f.far_lo[a] = inv_lo * slab_exit_scale;
+            f.far_hi[a] = inv_hi * slab_exit_scale;
             usable &= L::bits(L::finite(g.inv_near[a])) & L::bits(L::finite(g.inv_far[a])) &
                       L::bits(L::neq(g.inv_near[a], zero)) & L::bits(L::neq(g.inv_far[a], zero));
         }
@@ -216,8 +253,8 @@ struct PacketKernels {
     /// and `mask`. Returns true when a lane's best_t changed.
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle(
-        const float* c, int stride, const Triangle& tri, std::uint32_t prim, std::uint32_t& mask, const Ray* rays,
-        PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
+        const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
+        const Group& g, std::uint32_t& alive) {
         const F zero = L::set1(0.0f);
         // a = p0 - org (then b, c) in the permuted axes, sheared: intersect_watertight's floats.
         const F a_z = L::sub(L::set1(c[(0 + g.kz) * stride]), g.org[g.kz]);
@@ -236,12 +273,20 @@ struct PacketKernels {
         const M any_zero = L::m_or(L::m_or(L::eq(eu, zero), L::eq(ev, zero)), L::eq(ew, zero));
         const M neg = L::m_or(L::m_or(L::lt(eu, zero), L::lt(ev, zero)), L::lt(ew, zero));
         const M pos = L::m_or(L::m_or(L::gt(eu, zero), L::gt(ev, zero)), L::gt(ew, zero));
-        const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero));
-        // Lanes for the scalar test: inside, or an exact zero edge function, or not finite.
-        std::uint32_t to_scalar = (inside | L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
+        // Lanes the scalar test itself decides: an exact zero edge function (its double
+        // re-evaluation) or a sum that is not finite (its all-double path).
+        const std::uint32_t special = (L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
+        // The other lanes the ray passes through: the scalar test would take the same float
+        // decision, then compute t, u, v in double (inside_known).
+        const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero)) & mask & ~special;
+        if ((special | inside) == 0) return false;
+        // The triangle's own floats (copies), so the scalar code needs no other memory.
+        const Triangle tri{{c[0], c[stride], c[2 * stride]},
+                           {c[3 * stride], c[4 * stride], c[5 * stride]},
+                           {c[6 * stride], c[7 * stride], c[8 * stride]}};
         bool changed = false;
-        for (; to_scalar != 0; to_scalar &= to_scalar - 1) {
-            const int lane = __builtin_ctz(to_scalar);
+        for (std::uint32_t lanes = special | inside; lanes != 0; lanes &= lanes - 1) {
+            const int lane = __builtin_ctz(lanes);
             WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
             w.kx = g.kx;
             w.ky = g.ky;
@@ -250,7 +295,10 @@ struct PacketKernels {
             w.sy = p.sy[lane];
             w.sz = p.sz[lane];
             TriangleHit h;
-            if (!intersect_watertight(rays[lane], w, tri, p.best_t[lane], h)) continue;
+            const bool hit = (special >> lane & 1u)
+                                 ? intersect_watertight(rays[lane], w, tri, p.best_t[lane], h)
+                                 : detail::intersect_watertight_double(rays[lane], w, tri, p.best_t[lane], h, true);
+            if (!hit) continue;
             if constexpr (AnyHit) {
                 alive &= ~(1u << lane);
                 mask &= ~(1u << lane);
@@ -267,21 +315,20 @@ struct PacketKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
         const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, std::uint32_t& mask, const Ray* rays,
         PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
-        const Triangle* tris = bvh.triangles().data();
         bool changed = false;
         if (bvh.block_leaves()) {  // the SIMD ISAs: coordinates from the leaf's TriBlock4s
             const TriBlock4* blocks = bvh.blocks() + ref;
             for (std::uint32_t j = 0; j < count; ++j) {
                 const TriBlock4& b = blocks[j / 4];
                 const std::uint32_t lane = j % 4;
-                changed |= test_triangle<AnyHit>(&b.p[0][lane], 4, tris[b.tri[lane]], b.prim[lane], mask, rays, p,
-                                                 g, alive);
+                changed |= test_triangle<AnyHit>(&b.p[0][lane], 4, b.prim[lane], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         } else {
+            const Triangle* tris = bvh.triangles().data();
             const std::uint32_t* prim_ids = bvh.prim_ids().data();
             for (std::uint32_t j = ref; j < ref + count; ++j) {
-                changed |= test_triangle<AnyHit>(&tris[j].p0.x, 1, tris[j], prim_ids[j], mask, rays, p, g, alive);
+                changed |= test_triangle<AnyHit>(&tris[j].p0.x, 1, prim_ids[j], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         }
@@ -317,7 +364,10 @@ struct PacketKernels {
         L::store(p.sx, g.sx);
         L::store(p.sy, g.sy);
         L::store(p.sz, L::div(L::set1(1.0f), dz));
-        make_frustum(g, group, g.fr);
+        {
+            const F inv_dir[3] = {L::load(p.inv_dir[0]), L::load(p.inv_dir[1]), L::load(p.inv_dir[2])};
+            make_frustum(g, inv_dir, group, g.fr);
+        }
 
         std::uint32_t alive = group;  // AnyHit: lanes still looking for an occluder
         Entry stack[(W - 1) * max_tree_depth + W];
@@ -325,33 +375,36 @@ struct PacketKernels {
         Entry cur{0, 0, group, 0.0f};
         for (;;) {
             if (cur.count == 0) {
-                // Inner node: every child against the lanes of cur.mask; descend into the child
-                // with the smallest lane entry, push the others (nearest popped first).
+                // Inner node: the children some lane of cur.mask enters; descend into the
+                // nearest, push the others (nearest popped first).
                 const WideNode<W>& node = nodes[cur.ref];
                 Entry hits[W];
                 int n = 0;
-                // The frustum culls most children for coherent lanes at the cost of one test
-                // (empty slots fail it too); the lanes' own tests then run on the survivors.
-                std::uint32_t children = g.fr.enabled ? frustum_test(node, g) : (1u << W) - 1u;
-                for (; children != 0; children &= children - 1) {
-                    const int i = __builtin_ctz(children);
-                    if (node.is_empty(i)) break;  // the collapser fills slots from the front
-                    F t0 = g.tmin, t1 = g.best;
-                    for (int a = 0; a < 3; ++a) {
-                        const F t_near = L::mul(L::sub(L::set1(node.bounds[g.near_row[a]][i]), g.org[a]), g.inv_near[a]);
-                        const F t_far = L::mul(L::sub(L::set1(node.bounds[g.far_row[a]][i]), g.org[a]), g.inv_far[a]);
-                        t0 = L::max(t_near, t0);
-                        t1 = L::min(t_far, t1);
+                if (g.fr.enabled) {
+                    // Coherent lanes: one interval test for all children and lanes (empty slots
+                    // fail it too). Inner children keep cur.mask (their lanes are culled at pop
+                    // and further down); leaves get each lane's own slab test, which decides
+                    // which lanes test their triangles. Entries are the interval's lower bound.
+                    alignas(64) float t_lo[W];
+                    for (std::uint32_t c = frustum_test(node, g, t_lo); c != 0; c &= c - 1) {
+                        const int i = __builtin_ctz(c);
+                        // Lanes whose closest hit is nearer than the interval's entry bound are done here.
+                        std::uint32_t m = cur.mask & L::bits(L::le(L::set1(t_lo[i]), g.best));
+                        if (m == 0) continue;
+                        if (node.count[i] != 0) {
+                            m &= lane_test(node, i, g).first;
+                            if (m == 0) continue;
+                        }
+                        insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, t_lo[i]});
                     }
-                    const std::uint32_t m = L::bits(L::le(t0, t1)) & cur.mask;
-                    if (m == 0) continue;
-                    const Entry e{node.child[i], node.count[i], m, L::reduce_min(t0, m)};
-                    int k = n++;
-                    while (k > 0 && hits[k - 1].t_min < e.t_min) {  // sorted far to near
-                        hits[k] = hits[k - 1];
-                        --k;
+                } else {
+                    for (int i = 0; i < W; ++i) {
+                        if (node.is_empty(i)) break;  // the collapser fills slots from the front
+                        const auto [lanes, t0] = lane_test(node, i, g);
+                        const std::uint32_t m = lanes & cur.mask;
+                        if (m == 0) continue;
+                        insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)});
                     }
-                    hits[k] = e;
                 }
                 if (n > 0) {
                     for (int k = 0; k < n - 1; ++k) stack[top++] = hits[k];
@@ -399,20 +452,21 @@ struct PacketKernels {
         PacketRays<N> p;
         // Transpose to lanes; lanes off get a harmless ray (their results are never read).
         const Ray idle{Vec3{0, 0, 0}, 0.0f, Vec3{0, 0, 1}, 0.0f};
-        for (int lane = 0; lane < N; ++lane) {
-            const Ray& r = (active >> lane & 1u) ? rays[lane] : idle;
-            for (int a = 0; a < 3; ++a) {
-                p.org[a][lane] = r.org[a];
-                p.dir[a][lane] = r.dir[a];
-            }
-            p.tmin[lane] = r.tmin;
-            p.best_t[lane] = r.tmax;
+        const Ray* lane_rays[N];
+        for (int lane = 0; lane < N; ++lane) lane_rays[lane] = (active >> lane & 1u) ? &rays[lane] : &idle;
+        F column[8];
+        L::load_rays(lane_rays, column);
+        for (int a = 0; a < 3; ++a) {
+            L::store(p.org[a], column[a]);
+            L::store(p.dir[a], column[4 + a]);
         }
+        L::store(p.tmin, column[3]);
+        L::store(p.best_t, column[7]);
         // is_valid_ray() and needs_exact_traversal() (core/ray.h) lane by lane.
         const F zero = L::set1(0.0f);
-        const F o[3] = {L::load(p.org[0]), L::load(p.org[1]), L::load(p.org[2])};
-        const F d[3] = {L::load(p.dir[0]), L::load(p.dir[1]), L::load(p.dir[2])};
-        const F tmin = L::load(p.tmin), tmax = L::load(p.best_t);
+        const F* o = column;
+        const F* d = column + 4;
+        const F tmin = column[3], tmax = column[7];
         std::uint32_t valid = L::bits(L::eq(tmin, tmin)) & L::bits(L::eq(tmax, tmax));
         std::uint32_t zero_dir = ~0u, exact = L::bits(L::lt(tmin, zero));
         for (int a = 0; a < 3; ++a) {
@@ -435,6 +489,7 @@ struct PacketKernels {
         // RayBoxPrecomp's reciprocals, vectorized (IEEE division and products: the same bits).
         for (int a = 0; a < 3; ++a) {
             const F inv = L::div(L::set1(1.0f), d[a]);
+            L::store(p.inv_dir[a], inv);
             L::store(p.inv_near[a], L::mul(inv, L::set1(slab_entry_scale)));
             L::store(p.inv_far[a], L::mul(inv, L::set1(slab_exit_scale)));
         }
