@@ -48,7 +48,7 @@ struct RenderArgs {
     std::optional<float> fov, aperture, focus_distance, ao_distance;
     std::string focus_surface = "plane", tone_map = "aces";
     float exposure = 0.0f;
-    bool variance = false, quiet = false;
+    bool variance = false, quiet = false, no_packets = false;
     double target_error = 0.0;
     int max_spp = 1024;
     std::string spp_map;
@@ -224,6 +224,10 @@ CLI::App* add_render_command(CLI::App& app, RenderArgs& a) {
     cmd->add_option("--focus-surface", a.focus_surface,
                     "plane (focus plane at the distance along the optical axis) or sphere (focus at the distance "
                     "along every primary ray)")->capture_default_str()->group(cam);
+    cmd->add_flag("--no-packets", a.no_packets,
+                  "Trace camera rays one at a time instead of in 4x4-pixel packets (the packets are used with a "
+                  "pinhole camera, a stateless sampler, any integrator but heatmap, no --target-error; the image "
+                  "is bit-identical either way)");
     cmd->add_flag("-q,--quiet", a.quiet, "No progress bar or log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, a.accel);
     add_limit_options(*cmd, a.limits);
@@ -244,6 +248,7 @@ int run_render(const RenderArgs& a) {
     ro.variance = a.variance;
     ro.target_error = a.target_error;
     ro.max_spp = a.max_spp;
+    ro.packets = !a.no_packets;
     ro.validate();
     if (!a.spp_map.empty()) {
         if (ro.target_error <= 0.0) throw InvalidArgument("--spp-map " + a.spp_map + ": needs --target-error");

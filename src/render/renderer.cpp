@@ -218,6 +218,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
     const bool keep_variance = !film.variance.empty() && spp > 1;
     const bool lookahead = !thin_lens && !prototype->in_order();
     const bool integrator_draws = integrator.draws_samples();
+    const bool packets = options.packets && lookahead && integrator.takes_first_hit();
 
     const auto render_tile = [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -236,6 +237,60 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
             const Vec2f f = camera_sampler->next_2d();
             return camera.generate_ray(float(x) + f.x, float(y) + f.y, Vec2f{});
         };
+        // Per pixel: box filter sums in sample order, then the film (the same code for both paths).
+        const auto finish_pixel = [&](int x, int y, const double sum[3], double lum_sum, double lum_sq) {
+            const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
+            for (int c = 0; c < 3; ++c) film.rgb[3 * p + std::size_t(c)] = float(spp == 1 ? sum[c] : sum[c] / spp);
+            if (keep_variance) {
+                const double mean = lum_sum / spp;
+                const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
+                film.variance[p] = float(sample_var / spp);
+            }
+            film.done[p] = 1;
+        };
+        if (packets) {
+            // 4x4 pixel blocks; per sample index, the block's camera rays go down together as one
+            // packet, then each pixel's sample is finished by the integrator from its first hit,
+            // in the pixel's sample order: the same values and sums as one ray at a time.
+            for (int by = y0; by < y1; by += 4)
+                for (int bx = x0; bx < x1; bx += 4) {
+                    if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+                        cancelled = true;
+                        return;
+                    }
+                    const int bw = std::min(4, x1 - bx), bh = std::min(4, y1 - by), n = bw * bh;
+                    double sum[16][3] = {}, lum_sum[16] = {}, lum_sq[16] = {};
+                    Ray rays_in[16];
+                    Hit hits[16];
+                    for (int i = 0; i < spp; ++i) {
+                        for (int k = 0; k < n; ++k) rays_in[k] = camera_ray(bx + k % bw, by + k / bw, i);
+                        scene.accel->intersect_packet({rays_in, std::size_t(n)}, (1u << n) - 1u,
+                                                      {hits, std::size_t(n)});
+                        for (int k = 0; k < n; ++k) {
+                            const int x = bx + k % bw, y = by + k / bw;
+                            if (integrator_draws) {
+                                sampler->start(std::uint32_t(x), std::uint32_t(y), std::uint32_t(i));
+                                sampler->skip_2d();  // the film position, drawn by camera_sampler
+                                sampler->skip_2d();  // the lens, unused by a pinhole
+                            }
+                            Vec3 value = integrator.li_first(rays_in[k], hits[k], *sampler, rays);
+                            if (!is_finite(value)) value = {};  // a NaN/inf sample is dropped (counted as 0)
+                            sum[k][0] += value.x;
+                            sum[k][1] += value.y;
+                            sum[k][2] += value.z;
+                            if (keep_variance) {
+                                const double lum = 0.2126 * value.x + 0.7152 * value.y + 0.0722 * value.z;
+                                lum_sum[k] += lum;
+                                lum_sq[k] += lum * lum;
+                            }
+                        }
+                    }
+                    for (int k = 0; k < n; ++k) finish_pixel(bx + k % bw, by + k / bw, sum[k], lum_sum[k], lum_sq[k]);
+                }
+            tiles_done.fetch_add(1, std::memory_order_relaxed);
+            if (control.tiles_done) control.tiles_done->fetch_add(1, std::memory_order_relaxed);
+            return;
+        }
         Ray pending;
         if (lookahead) pending = camera_ray(x0, y0, 0);
         for (int y = y0; y < y1; ++y)
@@ -280,15 +335,7 @@ Film render(const RenderScene& scene, const ThinLensCamera& camera, const Integr
                         lum_sq += lum * lum;
                     }
                 }
-                const std::size_t p = std::size_t(y) * std::size_t(options.width) + std::size_t(x);
-                for (int c = 0; c < 3; ++c)
-                    film.rgb[3 * p + std::size_t(c)] = float(spp == 1 ? sum[c] : sum[c] / spp);
-                if (keep_variance) {
-                    const double mean = lum_sum / spp;
-                    const double sample_var = std::max(0.0, (lum_sq - spp * mean * mean) / (spp - 1));
-                    film.variance[p] = float(sample_var / spp);
-                }
-                film.done[p] = 1;
+                finish_pixel(x, y, sum, lum_sum, lum_sq);
             }
         tiles_done.fetch_add(1, std::memory_order_relaxed);
         if (control.tiles_done) control.tiles_done->fetch_add(1, std::memory_order_relaxed);

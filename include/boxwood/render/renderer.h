@@ -30,6 +30,11 @@ struct RenderOptions {
     /// sobol, r2: any prefix of their sequence is well spread); the film gets an spp map.
     double target_error = 0.0;
     int max_spp = 1024;  ///< adaptive only: the most samples a pixel takes (sobol: rounded up to 2^k)
+    /// Trace camera rays in packets of 16 (4x4 pixels, one sample index at a time) through
+    /// Accel::intersect_packet when the camera is a pinhole, the sampler is stateless, the
+    /// integrator takes a first hit (all but heatmap) and sampling is not adaptive. The image
+    /// is the same bit for bit either way; only the speed differs.
+    bool packets = true;
 
     /// Throws InvalidArgument naming the option and value: width/height < 1 or an image too
     /// large for this machine's memory, spp < 1, threads < 0, target_error < 0 or not finite,

@@ -71,9 +71,12 @@ class NormalsIntegrator final : public Integrator {
 public:
     bool draws_samples() const override { return false; }
     explicit NormalsIntegrator(const RenderScene& s) : scene_(s) {}
-    Vec3 li(const Ray& ray, Sampler&, std::uint64_t& rays) const override {
+    Vec3 li(const Ray& ray, Sampler& sampler, std::uint64_t& rays) const override {
+        return li_first(ray, scene_.accel->intersect(ray), sampler, rays);
+    }
+    bool takes_first_hit() const override { return true; }
+    Vec3 li_first(const Ray&, const Hit& hit, Sampler&, std::uint64_t& rays) const override {
         ++rays;
-        const Hit hit = scene_.accel->intersect(ray);
         if (!hit.is_hit()) return {};
         return face_normal(scene_.triangles[hit.prim]);
     }
@@ -86,9 +89,12 @@ class DepthIntegrator final : public Integrator {
 public:
     bool draws_samples() const override { return false; }
     explicit DepthIntegrator(const RenderScene& s) : scene_(s) {}
-    Vec3 li(const Ray& ray, Sampler&, std::uint64_t& rays) const override {
+    Vec3 li(const Ray& ray, Sampler& sampler, std::uint64_t& rays) const override {
+        return li_first(ray, scene_.accel->intersect(ray), sampler, rays);
+    }
+    bool takes_first_hit() const override { return true; }
+    Vec3 li_first(const Ray& ray, const Hit& hit, Sampler&, std::uint64_t& rays) const override {
         ++rays;
-        const Hit hit = scene_.accel->intersect(ray);
         if (!hit.is_hit()) return {};
         const float d = hit.t * length(ray.dir);
         return {d, d, d};
@@ -119,8 +125,11 @@ class AoIntegrator final : public Integrator {
 public:
     AoIntegrator(const RenderScene& s, float distance) : scene_(s), distance_(distance) {}
     Vec3 li(const Ray& ray, Sampler& sampler, std::uint64_t& rays) const override {
+        return li_first(ray, scene_.accel->intersect(ray), sampler, rays);
+    }
+    bool takes_first_hit() const override { return true; }
+    Vec3 li_first(const Ray& ray, const Hit& hit, Sampler& sampler, std::uint64_t& rays) const override {
         ++rays;
-        const Hit hit = scene_.accel->intersect(ray);
         if (!hit.is_hit()) return {};
         const SurfacePoint sp = surface_at(scene_, ray, hit);
         // Cosine-weighted directions about the geometric normal on the viewer's side, so the
@@ -146,13 +155,23 @@ public:
     }
 
     Vec3 li(const Ray& camera_ray, Sampler& sampler, std::uint64_t& rays) const override {
+        return trace(camera_ray, nullptr, sampler, rays);
+    }
+    bool takes_first_hit() const override { return true; }
+    Vec3 li_first(const Ray& camera_ray, const Hit& first, Sampler& sampler, std::uint64_t& rays) const override {
+        return trace(camera_ray, &first, sampler, rays);
+    }
+
+private:
+    /// The path from `camera_ray`; `first`, when given, is its closest hit (else traced here).
+    Vec3 trace(const Ray& camera_ray, const Hit* first, Sampler& sampler, std::uint64_t& rays) const {
         Vec3 radiance{}, throughput{1, 1, 1};
         Ray ray = camera_ray;
         float prev_pdf = 0.0f;   // solid-angle pdf of the BSDF sample that made `ray`
         bool prev_delta = true;  // camera rays count as delta: no MIS on what they see
         for (int segment = 1;; ++segment) {
             ++rays;
-            const Hit hit = scene_.accel->intersect(ray);
+            const Hit hit = segment == 1 && first ? *first : scene_.accel->intersect(ray);
             const Vec3 wo_world = -normalize(ray.dir);
             if (!hit.is_hit()) {
                 if (has_env_) {

@@ -39,6 +39,14 @@ public:
     /// False for integrators that never read the sampler (normals, depth, heatmap): the
     /// renderer then need not start it for each sample.
     virtual bool draws_samples() const { return true; }
+    /// True when li_first() takes the camera ray's closest hit from the caller, so the renderer
+    /// may trace camera rays in packets (Accel::intersect_packet). heatmap: false (it counts).
+    virtual bool takes_first_hit() const { return false; }
+    /// li(ray, ...) given `first` = scene.accel->intersect(ray), found by the caller (counted in
+    /// `rays` here as li would). The same value, bit for bit.
+    virtual Vec3 li_first(const Ray& ray, const Hit& first, Sampler& sampler, std::uint64_t& rays) const {
+        return li(ray, sampler, rays);
+    }
 };
 
 /// The integrator `params.kind` over `scene` (which must outlive it).
