@@ -63,6 +63,10 @@ CLI::App* add_raycast_command(CLI::App& app, RaycastArgs& args) {
                     "float u, float v) or, with --any-hit, .occ (1 byte per ray)")
         ->required();
     cmd->add_flag("--any-hit", args.any_hit, "Occlusion queries (stop at the first hit); --out must end in .occ");
+    cmd->add_flag("--no-packets", args.no_packets,
+                  "Trace every ray alone. By default each run of 16 consecutive rays that share their origin and "
+                  "direction signs (camera rays, rays from one point) is traced as one packet; the output is "
+                  "identical either way");
     cmd->add_flag("-q,--quiet", args.quiet, "No log lines on stderr (errors are still reported)");
     add_accel_options(*cmd, args.accel);
     add_limit_options(*cmd, args.limits);
@@ -102,24 +106,25 @@ int run_raycast(const RaycastArgs& args) {
     if (args.any_hit) {
         std::vector<std::uint8_t> occluded(rays.size(), 0);
         start = std::chrono::steady_clock::now();
-        accel->occluded_batch(rays, occluded, options.threads);
+        const std::size_t packed = accel->occluded_batch(rays, occluded, options.threads, !args.no_packets);
         const double trace_ms = ms_since(start);
         std::size_t count = 0;
         for (const std::uint8_t o : occluded) count += o;
         log_line(args.quiet, "traced " + std::to_string(rays.size()) + " occlusion rays in " +
                                  format_ms(trace_ms) + " (" + format_rate(double(rays.size()), trace_ms) +
-                                 "), " + std::to_string(count) + " occluded");
+                                 "), " + std::to_string(count) + " occluded, " + std::to_string(packed) +
+                                 " in packets");
         write_occlusion(args.out, occluded);
     } else {
         std::vector<Hit> hits(rays.size());
         start = std::chrono::steady_clock::now();
-        accel->intersect_batch(rays, hits, options.threads);
+        const std::size_t packed = accel->intersect_batch(rays, hits, options.threads, !args.no_packets);
         const double trace_ms = ms_since(start);
         std::size_t count = 0;
         for (const Hit& h : hits) count += h.is_hit() ? 1 : 0;
         log_line(args.quiet, "traced " + std::to_string(rays.size()) + " rays in " + format_ms(trace_ms) +
                                  " (" + format_rate(double(rays.size()), trace_ms) + "), " +
-                                 std::to_string(count) + " hit");
+                                 std::to_string(count) + " hit, " + std::to_string(packed) + " in packets");
         write_hits(args.out, hits);
     }
     log_line(args.quiet, "wrote " + args.out);

@@ -32,6 +32,7 @@ struct RaycastArgs {
     std::string out;
     bool any_hit = false;
     bool quiet = false;
+    bool no_packets = false;  ///< every ray alone, not coherent runs of 16 as packets
     AccelArgs accel;
     ImportLimits limits;
 };

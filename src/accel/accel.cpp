@@ -1,5 +1,9 @@
 #include "boxwood/accel/accel.h"
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -23,7 +27,7 @@ namespace {
 template <typename Body>
 void parallel_chunks(std::size_t n, int threads, Body&& body) {
     auto run = [&] {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64),  // 64 runs of 16 rays
                           [&](const tbb::blocked_range<std::size_t>& r) {
                               for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
                           });
@@ -199,14 +203,59 @@ std::unique_ptr<Accel> build_accel(std::span<const Triangle> triangles, const Bu
     return std::make_unique<WideBvh>(triangles, options);
 }
 
-void Accel::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads) const {
-    BOXWOOD_CHECK(rays.size() == hits.size());
-    parallel_chunks(rays.size(), threads, [&](std::size_t i) { hits[i] = intersect(rays[i]); });
+bool is_coherent_run(std::span<const Ray> rays) {
+    if (rays.size() < 2) return false;
+    const Ray& r0 = rays[0];
+    for (const Ray& r : rays.subspan(1)) {
+        if (!(r.org == r0.org)) return false;
+        if (std::signbit(r.dir.x) != std::signbit(r0.dir.x) || std::signbit(r.dir.y) != std::signbit(r0.dir.y) ||
+            std::signbit(r.dir.z) != std::signbit(r0.dir.z))
+            return false;
+    }
+    return true;
 }
 
-void Accel::occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result, int threads) const {
+namespace {
+
+/// Runs body(first, count) over the runs of max_packet_rays consecutive rays of [0, n), on
+/// `threads` threads; returns how many rays ran as coherent packets.
+template <typename Body>
+std::size_t for_each_run(std::span<const Ray> rays, int threads, bool packets, Body&& body) {
+    const std::size_t n = rays.size(), run = std::size_t(max_packet_rays);
+    std::atomic<std::size_t> packed{0};
+    parallel_chunks((n + run - 1) / run, threads, [&](std::size_t k) {
+        const std::size_t first = k * run, count = std::min(run, n - first);
+        const bool coherent = packets && is_coherent_run(rays.subspan(first, count));
+        if (coherent) packed.fetch_add(count, std::memory_order_relaxed);
+        body(first, count, coherent);
+    });
+    return packed.load();
+}
+
+}  // namespace
+
+std::size_t Accel::intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads, bool packets) const {
+    BOXWOOD_CHECK(rays.size() == hits.size());
+    return for_each_run(rays, threads, packets, [&](std::size_t first, std::size_t count, bool coherent) {
+        if (coherent) {
+            intersect_packet(rays.subspan(first, count), (1u << count) - 1u, hits.subspan(first, count));
+        } else {
+            for (std::size_t i = first; i < first + count; ++i) hits[i] = intersect(rays[i]);
+        }
+    });
+}
+
+std::size_t Accel::occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result, int threads,
+                                  bool packets) const {
     BOXWOOD_CHECK(rays.size() == result.size());
-    parallel_chunks(rays.size(), threads, [&](std::size_t i) { result[i] = occluded(rays[i]) ? 1 : 0; });
+    return for_each_run(rays, threads, packets, [&](std::size_t first, std::size_t count, bool coherent) {
+        if (coherent) {
+            const std::uint32_t occ = occluded_packet(rays.subspan(first, count), (1u << count) - 1u);
+            for (std::size_t i = 0; i < count; ++i) result[first + i] = std::uint8_t(occ >> i & 1u);
+        } else {
+            for (std::size_t i = first; i < first + count; ++i) result[i] = occluded(rays[i]) ? 1 : 0;
+        }
+    });
 }
 
 }  // namespace boxwood

@@ -97,6 +97,11 @@ struct AccelStats {
 /// The most rays one intersect_packet / occluded_packet call takes.
 inline constexpr int max_packet_rays = 16;
 
+/// True when `rays` (one run of a batch) share one origin and the signs of their direction
+/// components: camera rays of a pinhole, shadow rays from one point. A cheap test (the rays'
+/// own bytes) of whether a packet's frustum will be tight, so packets pay off.
+bool is_coherent_run(std::span<const Ray> rays);
+
 /// Per-ray work counters for the cost heatmap and the benchmark's node/triangle counts.
 struct TraversalCounters {
     std::uint64_t nodes_visited = 0;
@@ -125,10 +130,14 @@ public:
     virtual std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const;
 
     /// Many rays on `threads` threads (0 = all cores). hits.size() must equal rays.size().
-    void intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads = 0) const;
-    /// Many occlusion queries; result[i] = 1 if rays[i] is occluded, else 0.
-    void occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result,
-                        int threads = 0) const;
+    /// With `packets`, each run of max_packet_rays consecutive rays that is_coherent_run() goes
+    /// through intersect_packet(), the others one by one; the answers are the same either way.
+    /// Returns the number of rays traced in packets.
+    std::size_t intersect_batch(std::span<const Ray> rays, std::span<Hit> hits, int threads = 0,
+                                bool packets = true) const;
+    /// Many occlusion queries; result[i] = 1 if rays[i] is occluded, else 0. Packets as above.
+    std::size_t occluded_batch(std::span<const Ray> rays, std::span<std::uint8_t> result, int threads = 0,
+                               bool packets = true) const;
 
     virtual AccelStats stats() const = 0;
 };
