@@ -116,6 +116,30 @@ TEST_F(CliRaycast, ThreadCountDoesNotChangeTheOutput) {
     EXPECT_EQ(read_bytes(path("one.hits")), read_bytes(path("two.hits")));
 }
 
+TEST_F(CliRaycast, PacketsForCoherentRunsGiveTheSameBytes) {
+    // The camera rays share their origin: every run of 16 goes down as a packet by default.
+    const CliResult r = run_cli("raycast " + bunny() + " --rays " + quoted(rays_path()) + " --out " +
+                                quoted(path("packets.hits")) + " --threads 1");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find(std::to_string(width * height) + " in packets"), std::string::npos) << r.err;
+    const CliResult alone = run_cli("raycast " + bunny() + " --rays " + quoted(rays_path()) + " --out " +
+                                    quoted(path("alone.hits")) + " --threads 1 --no-packets");
+    ASSERT_EQ(alone.status, 0) << alone.err;
+    EXPECT_NE(alone.err.find(", 0 in packets"), std::string::npos) << alone.err;
+    EXPECT_EQ(read_bytes(path("packets.hits")), read_bytes(path("alone.hits")));
+    expect_same_hits(*reference_, read_hits_file(path("packets.hits")), "packets");
+    EXPECT_EQ(raycast_occlusion(rays_path(), path("packets.occ"), "--quiet"),
+              raycast_occlusion(rays_path(), path("alone.occ"), "--quiet --no-packets"));
+    // Rays from scattered origins are not coherent: none in packets, same answers.
+    std::vector<Ray> scattered = bunny_rays();
+    for (std::size_t i = 0; i < scattered.size(); ++i) scattered[i].org.x += 1e-4f * float(i % 7);
+    write_rays_file(path("scattered.rays"), scattered);
+    const CliResult s = run_cli("raycast " + bunny() + " --rays " + quoted(path("scattered.rays")) + " --out " +
+                                quoted(path("scattered.hits")));
+    ASSERT_EQ(s.status, 0) << s.err;
+    EXPECT_NE(s.err.find(", 0 in packets"), std::string::npos) << s.err;
+}
+
 TEST_F(CliRaycast, AnyHitAgreesWithClosestHit) {
     for (const char* accel : {"bvh", "brute"}) {
         const std::string occ = raycast_occlusion(rays_path(), path("all.occ"), std::string("--accel ") + accel);

@@ -92,6 +92,22 @@ TEST(CliRender, SameSeedIsBitIdenticalAcrossThreadCounts) {
     EXPECT_EQ(read_bytes(dir + "/1.exr"), read_bytes(dir + "/2.exr"));
 }
 
+TEST(CliRender, PacketsDoNotChangeTheImage) {
+    // Camera rays in 4x4-pixel packets (the default) or one by one: the same bytes, for every
+    // integrator that takes the packets' first hits, a stateless and a fixed-pattern sampler.
+    const std::string dir = temp_dir("render_packets");
+    for (const char* integrator : {"path", "ao", "normals", "depth"})
+        for (const char* sampler : {"sobol", "stratified"}) {
+            const std::string common = std::string(" --width 37 --height 22 --quiet --spp 3 --integrator ") +
+                                       integrator + " --sampler " + sampler;
+            const CliResult a = run_cli("render -o " + quoted(dir + "/p.exr") + common);
+            const CliResult b = run_cli("render -o " + quoted(dir + "/s.exr") + common + " --no-packets");
+            ASSERT_EQ(a.status, 0) << a.err;
+            ASSERT_EQ(b.status, 0) << b.err;
+            EXPECT_EQ(read_bytes(dir + "/p.exr"), read_bytes(dir + "/s.exr")) << integrator << " " << sampler;
+        }
+}
+
 TEST(CliRender, FocusAtSetsTheFocusDistanceToTheHit) {
     // A quad at z = -2 filling the view of a camera at the origin looking down -z.
     const std::string dir = temp_dir("render_focus_at");
