@@ -42,7 +42,8 @@ void expect_row(const nlohmann::json& row, const std::set<std::string>& workload
     EXPECT_EQ(row["status"], "ok");
     ASSERT_TRUE(row.contains("mrays_per_s") && row["mrays_per_s"].is_object());
     const std::string kernel = row["kernel"];
-    EXPECT_TRUE(kernel == "single" || kernel == "recursive" || kernel == "packet16" || kernel == "bvh2" ||
+    const bool packet = kernel == "packet8" || kernel == "packet16";
+    EXPECT_TRUE(kernel == "single" || kernel == "recursive" || packet || kernel == "bvh2" ||
                 std::regex_match(kernel, std::regex("wide(4|8)-(scalar|avx2|avx512)")))
         << kernel;
     for (const auto& [name, value] : row["mrays_per_s"].items()) {
@@ -53,7 +54,7 @@ void expect_row(const nlohmann::json& row, const std::set<std::string>& workload
         EXPECT_GE(row["mrays_per_s_max"][name].get<double>(), value.get<double>());
     }
     // Packets run closest-hit primary (or file) rays only; every other row runs every workload.
-    if (kernel == "packet16") {
+    if (packet) {
         EXPECT_EQ(row["mrays_per_s"].size(), 1u);
         EXPECT_TRUE(row["mrays_per_s"].contains("primary") || row["mrays_per_s"].contains("file"));
     } else {
@@ -70,7 +71,7 @@ void expect_row(const nlohmann::json& row, const std::set<std::string>& workload
     if (row["system"] == "boxwood") {
         EXPECT_TRUE(row.contains("sah_cost") && row["sah_cost"].is_number());
         EXPECT_TRUE(row.contains("bytes") && is_count(row["bytes"]));
-        if (row["accel"] == "bvh") {
+        if (row["accel"] == "bvh" && !packet) {  // packet rows have no per-ray counting pass
             EXPECT_TRUE(row.contains("order") && row["order"].is_string());
             ASSERT_TRUE(row.contains("counts"));
             for (const auto& [name, c] : row["counts"].items()) {
@@ -121,6 +122,11 @@ TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
     EXPECT_EQ(builders.size(), 4u);
     EXPECT_EQ(orders, (std::set<std::string>{"distance", "split-axis-sign", "centroid-axis"}));
     EXPECT_TRUE(kernels.count("single") && kernels.count("recursive"));
+    // boxwood's packet rows, on 1 and 2 threads, beside the others.
+    int boxwood_packets = 0;
+    for (const auto& row : j["results"])
+        boxwood_packets += row["system"] == "boxwood" && (row["kernel"] == "packet8" || row["kernel"] == "packet16");
+    EXPECT_EQ(boxwood_packets, 4);
     EXPECT_EQ(threads, (std::set<int>{1, 2}));
     if (j["embree"]["available"].get<bool>()) {
         EXPECT_EQ(embree_rows, 4);  // single + packet16, on 1 and 2 threads
@@ -169,8 +175,8 @@ TEST(CliBench, RayFileIsWorkloadFile) {
                                             " --vs embree --variants none" + tiny);
         EXPECT_EQ(j["workloads"]["file"]["rays"], 32 * 24);
         for (const auto& row : j["results"]) {
-            if (row["kernel"] == "packet16" && *any_hit) {
-                EXPECT_TRUE(row["mrays_per_s"].empty());
+            if (row["system"] == "embree" && row["kernel"] == "packet16" && *any_hit) {
+                EXPECT_TRUE(row["mrays_per_s"].empty());  // boxwood's packets run any hit too
                 continue;
             }
             expect_row(row, {"file"});
