@@ -7,16 +7,18 @@
 /// algorithm. Each ISA's translation unit defines BOXWOOD_WIDE_TARGET before including this.
 ///
 /// Exactness (bit-identical to the single-ray kernels and brute force):
-///  - Per lane, each child box test is the IEEE operation sequence of intersect_box() in
-///    ray_box.h with the lane's own RayBoxPrecomp (the same per-ray precomputation), so a lane
-///    enters exactly the boxes its own slab test accepts at its current closest hit.
-///  - A lane tests a leaf's triangles only when it entered the leaf's box; a popped entry drops
-///    the lanes whose closest hit is now nearer than the entry's smallest lane entry distance
-///    (their own entry is at least that), the single-ray kernel's skip rule.
-///  - Triangles: the float inside/outside part of intersect_watertight() per lane, then the
-///    scalar intersect_watertight() itself for every lane the ray passes through (or where an
-///    edge function is exactly 0 or a sum is not finite), so t, u, v come from the scalar code;
-///    hits fold in with keep_closest() (closer t, then lower prim), which does not depend on the
+///  - Lane constants are the single-ray ones: RayBoxPrecomp's reciprocals and WatertightRay's
+///    permutation and shear, the same IEEE operations lane by lane (checked in debug builds).
+///  - A node's children are culled for the whole group by an interval test that bounds every
+///    lane's own slab test (frustum_test(): it only removes children no lane could enter); a
+///    leaf's triangles are tested for the lanes whose own slab test (intersect_box()'s operations,
+///    the lane's closest hit as tmax) enters the leaf's box. Without usable intervals every child
+///    gets the per-lane test. Entries (pushed or descended into) drop the lanes whose closest hit
+///    is nearer than a lower bound of their entry distance, the single-ray kernel's skip rule.
+///  - Triangles: the float inside/outside part of intersect_watertight() per lane; lanes the ray
+///    passes through get the scalar test's double-precision t, u, v (the float decision being the
+///    same), lanes with an edge function exactly 0 or a non-finite sum the scalar test itself.
+///    Hits fold in with keep_closest() (closer t, then lower prim), which does not depend on the
 ///    order triangles are met in.
 ///  - Lanes are grouped so that a group shares its direction signs (which planes are near) and
 ///    its watertight axis permutation; mixed packets run one traversal per group. Invalid rays
@@ -155,13 +157,12 @@ template <int W, int N, class L, class CL>
 struct PacketKernels {
     using F = typename L::F;
     using M = typename L::M;
-    static constexpr std::uint32_t all_lanes = N == 32 ? 0xFFFFFFFFu : (1u << N) - 1u;
 
     struct Entry {
         std::uint32_t ref;    ///< node index (count == 0), else the leaf's first triangle/block
         std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
-        std::uint32_t mask;   ///< lanes that entered this child's box
-        float t_min;          ///< the smallest entry distance among those lanes
+        std::uint32_t mask;   ///< lanes still active below it (that entered its box, or may: frustum_test)
+        float t_min;          ///< a lower bound of those lanes' entry distances (interval or lane minimum)
     };
 
     /// The registers one group's traversal keeps: the lane constants as vectors.
@@ -421,7 +422,7 @@ struct PacketKernels {
                     if (alive == 0) break;
                 }
             }
-            // Pop: keep the lanes whose closest hit is not nearer than the entry's smallest entry.
+            // Pop: keep the lanes whose closest hit is not nearer than the entry's lower bound.
             bool next = false;
             while (top > 0) {
                 Entry e = stack[--top];
