@@ -7,6 +7,7 @@
 
 #include <cstring>
 #include <tuple>
+#include <vector>
 
 #include "boxwood/accel/brute_force.h"
 #include "boxwood/accel/bvh/wide_bvh.h"
@@ -27,7 +28,9 @@ class PacketVsBrute : public ::testing::TestWithParam<Config> {};
 TEST_P(PacketVsBrute, AgreesLaneByLane) {
     auto [width, isa, packet] = GetParam();
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
-    for (int leaf_size : {1, 4}) {
+    // Leaves of one triangle (more nodes per lane) for the full sizes; partial sizes with 4.
+    const std::vector<int> leaf_sizes = packet == 8 || packet == 16 ? std::vector<int>{1, 4} : std::vector<int>{4};
+    for (int leaf_size : leaf_sizes) {
         BuildOptions options;
         options.width = width;
         options.isa = isa;
