@@ -32,6 +32,7 @@ struct WatertightRay {
     /// (computed once here rather than per candidate triangle: three divisions fewer each).
     double dsx, dsy, dsz;
 
+    WatertightRay() = default;  ///< uninitialized (for arrays filled lane by lane)
     explicit WatertightRay(const Ray& ray) {
         kz = max_abs_axis(ray.dir);
         kx = kz == 2 ? 0 : kz + 1;
@@ -41,6 +42,10 @@ struct WatertightRay {
         sx = ray.dir[kx] / ray.dir[kz];
         sy = ray.dir[ky] / ray.dir[kz];
         sz = 1.0f / ray.dir[kz];
+        set_double_shear(ray);
+    }
+    /// dsx, dsy, dsz from kx, ky, kz (for callers that fill the float fields themselves).
+    void set_double_shear(const Ray& ray) {
         dsx = double(ray.dir[kx]) / ray.dir[kz];
         dsy = double(ray.dir[ky]) / ray.dir[kz];
         dsz = 1.0 / double(ray.dir[kz]);
