@@ -24,7 +24,7 @@ static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
 
 /// False for rays that can never hit: a NaN or infinite origin or direction component, a zero
 /// direction, or a NaN tmin/tmax. Every accelerator answers such rays with a miss.
-inline bool is_valid_ray(const Ray& r) {
+[[gnu::always_inline]] inline bool is_valid_ray(const Ray& r) {
     return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && r.tmin == r.tmin &&
            r.tmax == r.tmax;
 }

@@ -28,7 +28,7 @@ struct WatertightRay {
     int kx, ky, kz;
     float sx, sy, sz;
 
-    explicit WatertightRay(const Ray& ray) {
+    [[gnu::always_inline]] explicit WatertightRay(const Ray& ray) {
         kz = max_abs_axis(ray.dir);
         kx = kz == 2 ? 0 : kz + 1;
         ky = kx == 2 ? 0 : kx + 1;

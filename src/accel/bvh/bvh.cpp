@@ -18,23 +18,29 @@ using bvh::ClosestHitState;
 template <TraversalKernel Kernel, TraversalOrder Order, TriangleTest Test>
 struct Kernels {
     template <bool AnyHit, bool Count>
-    static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
+    [[gnu::always_inline]] static bool run(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
         if (!is_valid_ray(s.ray)) return false;  // checked once per ray: kernels need not care
-        // tmin >= 0 (nearly every ray): one forward pass with the constructor's precomputation.
-        // tmin < 0: the backward half, then the forward half from 0 (ray_box.h, traverse.h).
-        // One call site, so the kernel is inlined as it was before there were halves.
-        bool backward = s.ray.tmin < 0.0f, found = false;
-        if (backward) s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::backward);
-        for (;;) {
-            if constexpr (Kernel == TraversalKernel::iterative)
-                found = bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, c) || found;
-            else
-                found = bvh::traverse_recursive<Order, Test, AnyHit, Count>(b, s, c) || found;
-            if (!backward || !bvh::forward_half_needed<AnyHit>(found, s.best_t)) return found;
-            backward = false;
-            s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::forward);
-            s.box_tmin = 0.0f;
-        }
+        if (!(s.ray.tmin < 0.0f)) [[likely]] return traverse<AnyHit, Count>(b, s, s.ray.tmin, c);  // nearly every ray
+        return traverse_both_halves<AnyHit, Count>(b, s, c);
+    }
+    /// One pass with s.box_ray over [box_tmin, s.best_t].
+    template <bool AnyHit, bool Count>
+    [[gnu::always_inline]] static bool traverse(const Bvh& b, ClosestHitState<Test>& s, float box_tmin,
+                                                TraversalCounters* c) {
+        if constexpr (Kernel == TraversalKernel::iterative)
+            return bvh::traverse_iterative<Order, Test, AnyHit, Count>(b, s, box_tmin, c);
+        else
+            return bvh::traverse_recursive<Order, Test, AnyHit, Count>(b, s, box_tmin, c);
+    }
+    /// A ray with tmin < 0: the backward half, then the forward half from 0 (ray_box.h,
+    /// traverse.h). Out of line, so the common path stays as it was.
+    template <bool AnyHit, bool Count>
+    [[gnu::noinline]] static bool traverse_both_halves(const Bvh& b, ClosestHitState<Test>& s, TraversalCounters* c) {
+        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::backward);
+        const bool found = traverse<AnyHit, Count>(b, s, s.ray.tmin, c);
+        if (!bvh::forward_half_needed<AnyHit>(found, s.best_t)) return found;
+        s.box_ray = bvh::RayBoxPrecomp(s.ray, bvh::RayHalf::forward);
+        return traverse<AnyHit, Count>(b, s, 0.0f, c) || found;
     }
     static Hit intersect(const Bvh& b, const Ray& ray) {
         ClosestHitState<Test> s(ray);

@@ -58,14 +58,14 @@ enum class RayHalf : std::uint8_t {
 };
 
 /// The reciprocal of d scaled towards 0, never infinite unless d is zero: |result| <= |1/d|.
-inline float shrunk_reciprocal(float d) {
+[[gnu::always_inline]] inline float shrunk_reciprocal(float d) {
     const float inv = 1.0f / d;  // +-inf for a zero component: IEEE, no fast-math
     if (std::isinf(inv) && d != 0.0f)
         return std::copysign(std::numeric_limits<float>::max(), inv) * slab_shrink;
     return inv * slab_shrink;
 }
 /// The reciprocal of d scaled away from 0 (+-inf when it overflows): |result| >= |1/d|.
-inline float enlarged_reciprocal(float d) { return (1.0f / d) * slab_enlarge; }
+[[gnu::always_inline]] inline float enlarged_reciprocal(float d) { return (1.0f / d) * slab_enlarge; }
 
 /// Per-ray constants of the slab test, computed once per ray (and half).
 struct RayBoxPrecomp {
@@ -74,7 +74,7 @@ struct RayBoxPrecomp {
     float inv_dir_far[3];   ///< the conservative reciprocal for exits (far planes)
     std::uint32_t negative[3];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
 
-    explicit RayBoxPrecomp(const Ray& ray, RayHalf half = RayHalf::forward) {
+    [[gnu::always_inline]] explicit RayBoxPrecomp(const Ray& ray, RayHalf half = RayHalf::forward) {
         for (int a = 0; a < 3; ++a) {
             org[a] = ray.org[a];
             const float shrunk = shrunk_reciprocal(ray.dir[a]), enlarged = enlarged_reciprocal(ray.dir[a]);

@@ -28,19 +28,17 @@ inline bool first_child_first(const BvhNode& parent, const RayBoxPrecomp& r, flo
     }
 }
 
-/// Closest-hit state shared by both kernels. The box test's precomputation and where its range
-/// starts change between the halves of a ray with tmin < 0 (forward_half_needed); the closest
-/// hit carries over.
+/// Closest-hit state shared by both kernels. The box test's precomputation changes between the
+/// halves of a ray with tmin < 0 (forward_half_needed); the closest hit carries over.
 template <TriangleTest Test>
 struct ClosestHitState {
     const Ray& ray;
     RayBoxPrecomp box_ray;
-    float box_tmin;  ///< box tests cover [box_tmin, best_t]: ray.tmin, or 0 for a forward half after a backward one
     TriangleTester<Test> tester;
     float best_t;
     Hit hit;
 
-    explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), box_tmin(r.tmin), tester(r), best_t(r.tmax) {}
+    explicit ClosestHitState(const Ray& r) : ray(r), box_ray(r), tester(r), best_t(r.tmax) {}
 };
 
 /// A ray with tmin < 0 is traversed in two halves (ray_box.h): the backward one from tmin, then
@@ -77,16 +75,18 @@ inline bool intersect_leaf(const Bvh& bvh, const BvhNode& leaf, ClosestHitState<
                                              leaf.count(), s.ray, s.tester, s.best_t, s.hit);
 }
 
-/// The fast kernel. Returns true (AnyHit) on the first hit; fills s.hit (closest hit).
-/// Hot state (closest t, hit, counters) lives in locals so it stays in registers.
+/// The fast kernel: boxes over [box_tmin, closest hit] (box_tmin is ray.tmin, or 0 for the forward
+/// half of a ray with tmin < 0). Returns true (AnyHit) on the first hit; fills s.hit (closest
+/// hit). Hot state (closest t, hit, counters) lives in locals so it stays in registers.
 template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
-bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCounters* counters) {
+[[gnu::always_inline]] inline bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, float box_tmin,
+                                                      TraversalCounters* counters) {
     const BvhNode* nodes = bvh.nodes().data();
     if (bvh.nodes().empty()) return false;
     const Triangle* tris = bvh.triangles().data();
     const std::uint32_t* prim_ids = bvh.prim_ids().data();
     const RayBoxPrecomp& r = s.box_ray;
-    const float tmin = s.box_tmin;
+    const float tmin = box_tmin;
     float best_t = s.best_t;
     Hit hit = s.hit;
     std::uint64_t visited = 0, tested = 0;
@@ -157,34 +157,34 @@ bool traverse_iterative(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCount
 /// The textbook recursive kernel: visit(node) tests the node's box, then its triangles or
 /// its children in the chosen order.
 template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
-bool visit_recursive(const Bvh& bvh, std::uint32_t index, ClosestHitState<Test>& s,
+bool visit_recursive(const Bvh& bvh, std::uint32_t index, ClosestHitState<Test>& s, float box_tmin,
                      TraversalCounters* counters) {
     const BvhNode& node = bvh.nodes()[index];
     if constexpr (Count) counters->nodes_visited++;
     if (node.is_leaf()) return intersect_leaf<Test, AnyHit, Count>(bvh, node, s, counters);
     const auto& nodes = bvh.nodes();
     float ta, tb;
-    const bool hit_a = intersect_box(nodes[node.index], s.box_ray, s.box_tmin, s.best_t, ta);
-    const bool hit_b = intersect_box(nodes[node.index + 1], s.box_ray, s.box_tmin, s.best_t, tb);
+    const bool hit_a = intersect_box(nodes[node.index], s.box_ray, box_tmin, s.best_t, ta);
+    const bool hit_b = intersect_box(nodes[node.index + 1], s.box_ray, box_tmin, s.best_t, tb);
     const bool a_first = !hit_b || (hit_a && first_child_first<Order>(node, s.box_ray, ta, tb));
     const std::uint32_t near_child = a_first ? node.index : node.index + 1;
     const std::uint32_t far_child = a_first ? node.index + 1 : node.index;
     const bool hit_near = a_first ? hit_a : hit_b, hit_far = a_first ? hit_b : hit_a;
     const float t_far = a_first ? tb : ta;
-    if (hit_near && visit_recursive<Order, Test, AnyHit, Count>(bvh, near_child, s, counters)) return true;
+    if (hit_near && visit_recursive<Order, Test, AnyHit, Count>(bvh, near_child, s, box_tmin, counters)) return true;
     // Early out: the far child is skipped if it starts beyond the closest hit so far.
     if (hit_far && t_far <= s.best_t)
-        return visit_recursive<Order, Test, AnyHit, Count>(bvh, far_child, s, counters);
+        return visit_recursive<Order, Test, AnyHit, Count>(bvh, far_child, s, box_tmin, counters);
     return false;
 }
 
 template <TraversalOrder Order, TriangleTest Test, bool AnyHit, bool Count>
-bool traverse_recursive(const Bvh& bvh, ClosestHitState<Test>& s, TraversalCounters* counters) {
+bool traverse_recursive(const Bvh& bvh, ClosestHitState<Test>& s, float box_tmin, TraversalCounters* counters) {
     const auto& nodes = bvh.nodes();
     if (nodes.empty()) return false;
     float t_root;
-    if (!intersect_box(nodes[0], s.box_ray, s.box_tmin, s.best_t, t_root)) return false;
-    return visit_recursive<Order, Test, AnyHit, Count>(bvh, 0, s, counters);
+    if (!intersect_box(nodes[0], s.box_ray, box_tmin, s.best_t, t_root)) return false;
+    return visit_recursive<Order, Test, AnyHit, Count>(bvh, 0, s, box_tmin, counters);
 }
 
 }  // namespace boxwood::bvh

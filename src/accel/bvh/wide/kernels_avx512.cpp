@@ -30,7 +30,8 @@ struct Avx512NodeTest<8> {
         __m256 org[3], inv_near[3], inv_far[3];
         int near_row[3], far_row[3];
         WatertightRay4 tri;
-        BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray) : tri(ray, WatertightRay(ray)) {
+        [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray)
+            : tri(ray, WatertightRay(ray)) {
             for (int a = 0; a < 3; ++a) {
                 org[a] = _mm256_set1_ps(b.box.org[a]);
                 inv_near[a] = _mm256_set1_ps(b.box.inv_dir_near[a]);
@@ -70,7 +71,8 @@ struct Avx512NodeTest<4> {
         __m128 org[3], inv_near[3], inv_far[3];
         int near_row[3], far_row[3];
         WatertightRay4 tri;
-        BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray) : tri(ray, WatertightRay(ray)) {
+        [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray)
+            : tri(ray, WatertightRay(ray)) {
             for (int a = 0; a < 3; ++a) {
                 org[a] = _mm_set1_ps(b.box.org[a]);
                 inv_near[a] = _mm_set1_ps(b.box.inv_dir_near[a]);

@@ -22,7 +22,7 @@ struct WatertightRay4 {
     __m128 org[3];  ///< org[kx], org[ky], org[kz]
     __m128 sx, sy, sz, tmin;
     int kx, ky, kz;
-    BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
         : sx(_mm_set1_ps(w.sx)), sy(_mm_set1_ps(w.sy)), sz(_mm_set1_ps(w.sz)), tmin(_mm_set1_ps(ray.tmin)),
           kx(w.kx), ky(w.ky), kz(w.kz) {
         org[0] = _mm_set1_ps(ray.org[kx]);

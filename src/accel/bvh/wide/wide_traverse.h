@@ -33,7 +33,7 @@ namespace boxwood::bvh {
 struct WideRayBase {
     RayBoxPrecomp box;
     int near_row[3], far_row[3];
-    WideRayBase(const Ray& ray, RayHalf half) : box(ray, half) {
+    [[gnu::always_inline]] WideRayBase(const Ray& ray, RayHalf half) : box(ray, half) {
         for (int a = 0; a < 3; ++a) {
             near_row[a] = box.negative[a] ? a + 3 : a;
             far_row[a] = box.negative[a] ? a : a + 3;
@@ -201,6 +201,17 @@ struct WideKernels {
         return found;
     }
 
+    /// One half of a ray with tmin < 0, out of line: a single extra copy of the walk per kernel,
+    /// so the common path in run() stays as small (and as inlined) as it was.
+    template <bool AnyHit, bool Count>
+    [[gnu::noinline]] BOXWOOD_WIDE_TARGET static bool walk_half(const WideBvh& bvh, const Ray& ray, RayHalf half,
+                                                               float box_tmin, const TriangleTester<Test>& tester,
+                                                               float& best_t, Hit& hit, TraversalCounters* counters) {
+        const WideRayBase base(ray, half);
+        const typename NodeTest::RayData rd(base, ray);
+        return walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters);
+    }
+
     template <bool AnyHit, bool Count>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run(const WideBvh& bvh, const Ray& ray, Hit& hit_out,
                                                                      TraversalCounters* counters) {
@@ -208,17 +219,17 @@ struct WideKernels {
         const TriangleTester<Test> tester(ray);
         float best_t = ray.tmax;
         Hit hit;
-        // tmin >= 0 (nearly every ray): one forward walk. tmin < 0: the backward half, then the
-        // forward half from 0 (ray_box.h, traverse.h). One copy of the walk either way.
-        bool backward = ray.tmin < 0.0f, found = false;
-        float box_tmin = ray.tmin;
-        for (;;) {
-            const WideRayBase base(ray, backward ? RayHalf::backward : RayHalf::forward);
+        bool found;
+        if (!(ray.tmin < 0.0f)) [[likely]] {  // nearly every ray: one forward walk
+            const WideRayBase base(ray, RayHalf::forward);
             const typename NodeTest::RayData rd(base, ray);
-            found = walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters) || found;
-            if (!backward || !forward_half_needed<AnyHit>(found, best_t)) break;
-            backward = false;
-            box_tmin = 0.0f;
+            found = walk<AnyHit, Count>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters);
+        } else {
+            // tmin < 0: the backward half, then the forward half from 0 (ray_box.h, traverse.h).
+            found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::backward, ray.tmin, tester, best_t, hit, counters);
+            if (forward_half_needed<AnyHit>(found, best_t))
+                found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::forward, 0.0f, tester, best_t, hit, counters) ||
+                        found;
         }
         hit_out = hit;
         return found;
