@@ -26,7 +26,7 @@ static_assert(sizeof(Ray) == 32, "Ray must match the 32-byte .rays record");
 /// False for rays that can never hit: a NaN or infinite origin or direction component, a zero
 /// direction, or a NaN tmin/tmax. Every accelerator answers such rays with a miss.
 /// (On the float bits, without branches: every kernel runs this once per ray.)
-inline bool is_valid_ray(const Ray& r) {
+[[gnu::always_inline]] inline bool is_valid_ray(const Ray& r) {
     std::uint32_t b[8];  // ox oy oz tmin dx dy dz tmax
     std::memcpy(b, &r, sizeof b);
     constexpr std::uint32_t exponent = 0x7F800000u, magnitude = 0x7FFFFFFFu;

@@ -33,7 +33,7 @@ struct WatertightRay {
     double dsx, dsy, dsz;
 
     WatertightRay() = default;  ///< uninitialized (for arrays filled lane by lane)
-    explicit WatertightRay(const Ray& ray) {
+    [[gnu::always_inline]] explicit WatertightRay(const Ray& ray) {
         kz = max_abs_axis(ray.dir);
         kx = kz == 2 ? 0 : kz + 1;
         ky = kx == 2 ? 0 : kx + 1;

@@ -27,7 +27,7 @@ struct WatertightRay4 {
     __m256d dsx, dsy, dsz;   ///< WatertightRay's double shear
     __m256d axis_org[3], axis_dir[3];  ///< origin and direction in double, unpermuted (box check)
     int kx, ky, kz;
-    BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET WatertightRay4(const Ray& ray, const WatertightRay& w)
         : sx(_mm_set1_ps(w.sx)), sy(_mm_set1_ps(w.sy)), sz(_mm_set1_ps(w.sz)), tmin(_mm_set1_ps(ray.tmin)),
           dsx(_mm256_set1_pd(w.dsx)), dsy(_mm256_set1_pd(w.dsy)), dsz(_mm256_set1_pd(w.dsz)),
           kx(w.kx), ky(w.ky), kz(w.kz) {
