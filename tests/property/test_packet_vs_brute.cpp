@@ -105,7 +105,8 @@ TEST(PacketRealScenes, CameraTilesAgree) {
                         for (int dy = 0; dy < tile_h; ++dy)
                             for (int dx = 0; dx < 4; ++dx) {
                                 idx[n] = (ty + dy) * w + tx + dx;
-                                tile[n++] = rays[std::size_t(idx[n - 1])];
+                                tile[n] = rays[std::size_t(idx[n])];
+                                ++n;
                             }
                         Hit got[16];
                         accel->intersect_packet({tile, std::size_t(n)}, (1u << n) - 1u, {got, std::size_t(n)});
