@@ -100,23 +100,7 @@ public:
     bool supports(const Workload& w) const override {
         return w.name == "primary" || w.name == "file";
     }
-    void prepare(const Workload& w) override {
-        groups_.clear();
-        const int tile_h = lanes_ / 4;
-        if (w.width > 0 && w.height > 0 && std::size_t(w.width) * std::size_t(w.height) == w.rays.size()) {
-            for (int ty = 0; ty < w.height; ty += tile_h)
-                for (int tx = 0; tx < w.width; tx += 4)
-                    for (int dy = 0; dy < tile_h; ++dy)
-                        for (int dx = 0; dx < 4; ++dx) {
-                            const int x = tx + dx, y = ty + dy;
-                            groups_.push_back(x < w.width && y < w.height ? std::uint32_t(y * w.width + x)
-                                                                          : invalid_index);
-                        }
-        } else {
-            for (std::size_t i = 0; i < w.rays.size(); ++i) groups_.push_back(std::uint32_t(i));
-            while (groups_.size() % std::size_t(lanes_)) groups_.push_back(invalid_index);
-        }
-    }
+    void prepare(const Workload& w) override { groups_ = packet_groups(w, lanes_); }
     std::size_t work_items(const Workload&) const override { return groups_.size() / std::size_t(lanes_); }
 
     void trace(const Workload& w, std::size_t begin, std::size_t end, PassOutput out) const override {
@@ -129,7 +113,7 @@ public:
             Hit hits[max_packet_rays];
             std::uint32_t active = 0;
             for (std::size_t k = 0; k < lanes; ++k) {
-                if (idx[k] == invalid_index) continue;
+                if (idx[k] == no_ray) continue;
                 rays[k] = w.rays[idx[k]];
                 active |= 1u << k;
             }
@@ -154,7 +138,6 @@ public:
     bool occluded_one(const Ray& ray) const override { return single_.structure().occluded_packet({&ray, 1}, 1u) != 0; }
 
 private:
-    static constexpr std::uint32_t invalid_index = 0xFFFFFFFFu;
     BoxwoodSystem single_;
     int lanes_;
     std::vector<std::uint32_t> groups_;  ///< ray index per lane, `lanes_` per packet

@@ -154,23 +154,7 @@ public:
 
     bool supports(const Workload& w) const override { return !w.any_hit && (w.name == "primary" || w.name == "file"); }
 
-    void prepare(const Workload& w) override {
-        // Group rays into packets: 4x4 pixel tiles of the primary image, else 16 in a row.
-        groups_.clear();
-        if (w.width > 0 && w.height > 0 && std::size_t(w.width) * std::size_t(w.height) == w.rays.size()) {
-            for (int ty = 0; ty < w.height; ty += 4)
-                for (int tx = 0; tx < w.width; tx += 4)
-                    for (int dy = 0; dy < 4; ++dy)
-                        for (int dx = 0; dx < 4; ++dx) {
-                            const int x = tx + dx, y = ty + dy;
-                            groups_.push_back(x < w.width && y < w.height ? std::uint32_t(y * w.width + x)
-                                                                          : invalid_index);
-                        }
-        } else {
-            for (std::size_t i = 0; i < w.rays.size(); ++i) groups_.push_back(std::uint32_t(i));
-            while (groups_.size() % 16) groups_.push_back(invalid_index);
-        }
-    }
+    void prepare(const Workload& w) override { groups_ = packet_groups(w, 16); }  // 4x4 pixel tiles
     std::size_t work_items(const Workload&) const override { return groups_.size() / 16; }
 
     void trace(const Workload& w, std::size_t begin, std::size_t end, PassOutput out) const override {
@@ -179,7 +163,7 @@ public:
     Hit intersect_one(const Ray& ray) const override {
         // A packet with one active lane: checks the packet code path itself.
         std::uint32_t lanes[16];
-        std::fill(lanes, lanes + 16, invalid_index);
+        std::fill(lanes, lanes + 16, no_ray);
         lanes[0] = 0;
         Hit hit;
         trace_packet(&ray, lanes, &hit);
@@ -188,15 +172,14 @@ public:
     bool occluded_one(const Ray& ray) const override { return false; }  // never asked: see supports()
 
 private:
-    static constexpr std::uint32_t invalid_index = 0xFFFFFFFFu;
 
     void trace_packet(const Ray* rays, const std::uint32_t* lanes, Hit* hits) const {
         alignas(64) int valid[16];
         alignas(64) RTCRayHit16 rh;
         for (int k = 0; k < 16; ++k) {
             const std::uint32_t i = lanes[k];
-            valid[k] = (i != invalid_index && is_valid_ray(rays[i])) ? -1 : 0;
-            const Ray& ray = i != invalid_index ? rays[i] : rays[lanes[0]];
+            valid[k] = (i != no_ray && is_valid_ray(rays[i])) ? -1 : 0;
+            const Ray& ray = i != no_ray ? rays[i] : rays[lanes[0]];
             rh.ray.org_x[k] = ray.org.x;
             rh.ray.org_y[k] = ray.org.y;
             rh.ray.org_z[k] = ray.org.z;
@@ -218,7 +201,7 @@ private:
         rtcIntersect16(valid, scene_->scene, &context, &rh);
         for (int k = 0; k < 16; ++k) {
             const std::uint32_t i = lanes[k];
-            if (i == invalid_index) continue;
+            if (i == no_ray) continue;
             hits[i] = (valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
                           ? Hit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]}
                           : Hit{};

@@ -130,4 +130,22 @@ std::vector<std::uint32_t> spaced_indices(std::size_t n, std::size_t max_count) 
     return out;
 }
 
+std::vector<std::uint32_t> packet_groups(const Workload& w, int lanes) {
+    std::vector<std::uint32_t> groups;
+    const int tile_h = lanes / 4;
+    if (w.width > 0 && w.height > 0 && std::size_t(w.width) * std::size_t(w.height) == w.rays.size()) {
+        for (int ty = 0; ty < w.height; ty += tile_h)
+            for (int tx = 0; tx < w.width; tx += 4)
+                for (int dy = 0; dy < tile_h; ++dy)
+                    for (int dx = 0; dx < 4; ++dx) {
+                        const int x = tx + dx, y = ty + dy;
+                        groups.push_back(x < w.width && y < w.height ? std::uint32_t(y * w.width + x) : no_ray);
+                    }
+    } else {
+        for (std::size_t i = 0; i < w.rays.size(); ++i) groups.push_back(std::uint32_t(i));
+        while (groups.size() % std::size_t(lanes)) groups.push_back(no_ray);
+    }
+    return groups;
+}
+
 }  // namespace boxwood::bench

@@ -55,4 +55,12 @@ std::vector<Triangle> make_synthetic_triangles(std::uint64_t n, std::uint64_t se
 /// Up to `max_count` evenly spaced indices into [0, n) (all of them when n <= max_count).
 std::vector<std::uint32_t> spaced_indices(std::size_t n, std::size_t max_count);
 
+/// A packet lane with no ray (the image's edge, or the padding of the last packet).
+inline constexpr std::uint32_t no_ray = 0xFFFFFFFFu;
+
+/// Ray indices of `w` grouped into packets of `lanes` (8 or 16), `lanes` per packet: tiles of
+/// 4 x lanes/4 pixels of a primary image, else consecutive rays; missing lanes are no_ray. The
+/// boxwood and Embree packet rows share it, so both trace the same packets.
+std::vector<std::uint32_t> packet_groups(const Workload& w, int lanes);
+
 }  // namespace boxwood::bench
