@@ -5,6 +5,11 @@ set(BOXWOOD_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH "Shar
 add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp support/bvh_checks.cpp
   support/accel_cases.cpp)
 target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# Under ASan + UBSan (scripts/fuzz --tests) the slowest suites run a subset of their sizes, every
+# kernel and ISA still covered, so the sanitizer pass fits the CI time; the normal build runs all.
+if(BOXWOOD_SANITIZE)
+  target_compile_definitions(boxwood_test_support PUBLIC BOXWOOD_TEST_SANITIZED=1)
+endif()
 target_link_libraries(boxwood_test_support PUBLIC boxwood_accel boxwood_io boxwood_render GTest::gtest)
 target_compile_definitions(boxwood_test_support PUBLIC
   BOXWOOD_SCENES_DIR="${BOXWOOD_SCENES_DIR}"

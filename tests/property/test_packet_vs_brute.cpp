@@ -47,7 +47,11 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
 INSTANTIATE_TEST_SUITE_P(EveryIsa, PacketVsBrute,
                          ::testing::Combine(::testing::Values(4, 8),
                                             ::testing::Values(SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512),
+#ifdef BOXWOOD_TEST_SANITIZED  // the 16-lane kernel full, the 8-lane one partial (tests/CMakeLists.txt)
+                                            ::testing::Values(16, 5)),
+#else
                                             ::testing::Values(8, 16, 5, 13)),
+#endif
                          [](const auto& info) {
                              return "w" + std::to_string(std::get<0>(info.param)) + "_" +
                                     to_string(std::get<1>(info.param)) + "_p" + std::to_string(std::get<2>(info.param));
@@ -80,7 +84,11 @@ TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
 /// the renderer group them: every lane against the single-ray kernel (itself checked against
 /// brute force above) and a spaced sample of lanes against brute force, bit for bit.
 TEST(PacketRealScenes, CameraTilesAgree) {
+#ifdef BOXWOOD_TEST_SANITIZED  // brute force on the big scenes is slow under sanitizers
+    for (const char* name : {"suzanne.obj"}) {
+#else
     for (const char* name : {"suzanne.obj", "stanford_bunny.obj", "sibenik.obj"}) {
+#endif
         SCOPED_TRACE(name);
         const std::string path = test::scene_path(name);
         const Scene scene = load_scene(path);
