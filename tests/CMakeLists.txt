@@ -28,6 +28,11 @@ function(boxwood_add_test_suite suite)
     if(suite STREQUAL "cli")
       add_dependencies(${name} boxwood)
     endif()
+    if(suite STREQUAL "property")
+      # The longest suites: start them first under ctest -j, also in a fresh build tree (no
+      # timings recorded yet), so the run does not end on one of them alone.
+      set_tests_properties(${suite}.${name} PROPERTIES COST 1000)
+    endif()
   endforeach()
 endfunction()
 

@@ -43,6 +43,11 @@ TEST_P(BvhVsBrute, AgreesRayByRay) {
         options.kernel = kernel;
         options.leaf_size = leaf_size;
         for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            // Under sanitizers the sbvh build of a real scan takes seconds: one order and
+            // kernel there; the other orders and kernels run sbvh on every synthetic case.
+            if (test::sanitized_build && cases()[ci].real_scan && builder == std::string("sbvh") &&
+                !(order == TraversalOrder::distance && kernel == TraversalKernel::iterative))
+                continue;
             SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
             duplicating += check_case(ci, options);
         }

@@ -23,11 +23,20 @@ namespace {
 const std::vector<test::AccelCase>& cases() { return test::accel_cases(); }
 
 using Config = std::tuple<int, SimdIsa, int>;  // BVH width, ISA, packet size
+
+/// Full 8 and 16 lanes and partial 5 and 13 (the 8- and 16-lane kernels with idle lanes). Under
+/// sanitizers 16 and 5 only: both kernels still run on every ISA and width.
+std::vector<int> packet_sizes() {
+    if (test::sanitized_build) return {16, 5};
+    return {8, 16, 5, 13};
+}
 class PacketVsBrute : public ::testing::TestWithParam<Config> {};
 
 TEST_P(PacketVsBrute, AgreesLaneByLane) {
     auto [width, isa, packet] = GetParam();
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
+    if (test::sanitized_build && isa == SimdIsa::scalar && packet != 5)
+        GTEST_SKIP() << "under sanitizers the scalar twin runs 5-lane packets only (its template is the same for 16)";
     // Leaves of one triangle (more nodes per lane) for the full sizes; partial sizes with 4.
     const std::vector<int> leaf_sizes = packet == 8 || packet == 16 ? std::vector<int>{1, 4} : std::vector<int>{4};
     for (int leaf_size : leaf_sizes) {
@@ -36,6 +45,9 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
         options.isa = isa;
         options.leaf_size = leaf_size;
         for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            // The scalar twin's lane loops are 25-100x slower under ASan: there it runs the
+            // synthetic cases only (the normal build runs it on the real scans too).
+            if (test::sanitized_build && isa == SimdIsa::scalar && cases()[ci].real_scan) continue;
             SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
             const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
             ASSERT_NE(dynamic_cast<const WideBvh*>(accel.get()), nullptr);
@@ -47,11 +59,7 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
 INSTANTIATE_TEST_SUITE_P(EveryIsa, PacketVsBrute,
                          ::testing::Combine(::testing::Values(4, 8),
                                             ::testing::Values(SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512),
-#ifdef BOXWOOD_TEST_SANITIZED  // the 16-lane kernel full, the 8-lane one partial (tests/CMakeLists.txt)
-                                            ::testing::Values(16, 5)),
-#else
-                                            ::testing::Values(8, 16, 5, 13)),
-#endif
+                                            ::testing::ValuesIn(packet_sizes())),
                          [](const auto& info) {
                              return "w" + std::to_string(std::get<0>(info.param)) + "_" +
                                     to_string(std::get<1>(info.param)) + "_p" + std::to_string(std::get<2>(info.param));
@@ -59,7 +67,10 @@ INSTANTIATE_TEST_SUITE_P(EveryIsa, PacketVsBrute,
 
 /// The generic loop (Accel's default) for structures without packet kernels.
 TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
-    for (const char* accel_name : {"bvh", "kdtree", "grid"}) {
+    // One loop serves every structure; under sanitizers two of them (the kD-tree build is slow there).
+    const std::vector<const char*> structures = test::sanitized_build ? std::vector<const char*>{"bvh", "grid"}
+                                                                      : std::vector<const char*>{"bvh", "kdtree", "grid"};
+    for (const char* accel_name : structures) {
         BuildOptions options;
         options.accel = accel_name;
         if (std::string(accel_name) == "bvh") options.width = 2;
@@ -84,11 +95,11 @@ TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
 /// the renderer group them: every lane against the single-ray kernel (itself checked against
 /// brute force above) and a spaced sample of lanes against brute force, bit for bit.
 TEST(PacketRealScenes, CameraTilesAgree) {
-#ifdef BOXWOOD_TEST_SANITIZED  // brute force on the big scenes is slow under sanitizers
-    for (const char* name : {"suzanne.obj"}) {
-#else
-    for (const char* name : {"suzanne.obj", "stanford_bunny.obj", "sibenik.obj"}) {
-#endif
+    // Under sanitizers suzanne only: brute force on the big scenes is slow there.
+    const std::vector<const char*> names = test::sanitized_build
+                                               ? std::vector<const char*>{"suzanne.obj"}
+                                               : std::vector<const char*>{"suzanne.obj", "stanford_bunny.obj", "sibenik.obj"};
+    for (const char* name : names) {
         SCOPED_TRACE(name);
         const std::string path = test::scene_path(name);
         const Scene scene = load_scene(path);

@@ -167,6 +167,11 @@ TEST_P(WideBvhVsBrute, AgreesRayByRay) {
             BuildOptions binary_options = options;
             binary_options.width = 2;
             for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+                // Under sanitizers an sbvh build of a real scan takes ~6 s: there only the
+                // default configuration (width 8, this CPU's best ISA) runs sbvh on them.
+                if (test::sanitized_build && cases()[ci].real_scan && builder == std::string("sbvh") &&
+                    !(width == 8 && isa == resolve_simd_isa(SimdIsa::auto_)))
+                    continue;
                 SCOPED_TRACE(cases()[ci].name + " " + builder + " leaf_size " + std::to_string(leaf_size));
                 const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
                 const auto* wide = dynamic_cast<const WideBvh*>(accel.get());

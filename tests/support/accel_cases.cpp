@@ -34,6 +34,7 @@ const std::vector<AccelCase>& accel_cases() {
             c.rays.insert(c.rays.end(), more.begin(), more.end());
             auto edges = test::rays_at_edges_and_vertices(c.triangles, bounds_of(c.triangles), 400, 8);
             c.rays.insert(c.rays.end(), edges.begin(), edges.end());
+            c.real_scan = true;
             out.push_back(std::move(c));
         }
         for (std::uint32_t seed : {1u, 2u}) {
@@ -362,6 +363,7 @@ const std::vector<AccelCase>& accel_cases() {
                 r.tmax = rng() % 2 ? infinity : tmaxs[rng() % 5];
                 c.rays.push_back(r);
             }
+            c.real_scan = true;
             out.push_back(std::move(c));
         }
         {
@@ -382,6 +384,14 @@ const std::vector<AccelCase>& accel_cases() {
                 c.rays.push_back(r);
             }
             out.push_back(std::move(c));
+        }
+        if (sanitized_build) {
+            for (Case& c : out) {
+                if (!c.real_scan) continue;
+                std::vector<Ray> kept;
+                for (std::size_t i = 0; i < c.rays.size(); i += 3) kept.push_back(c.rays[i]);
+                c.rays = std::move(kept);
+            }
         }
         return out;
     }();
