@@ -2,6 +2,7 @@
 // axis-parallel directions, huge coordinates, invalid rays; is_valid_ray against its definition.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -126,6 +127,29 @@ namespace {
 bool valid_by_definition(const Ray& r) {
     return is_finite(r.org) && is_finite(r.dir) && !(r.dir == Vec3{0, 0, 0}) && !std::isnan(r.tmin) &&
            !std::isnan(r.tmax);
+}
+
+TEST(Triangle, ShearIsTheFloatQuotient) {
+    // WatertightRay rounds its double shear to float: that must be the float division itself,
+    // on ordinary, huge, tiny and denormal components of both signs.
+    std::mt19937 rng(77);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const float special[] = {1.4e-45f, 4.6e-41f, 1.1754944e-38f, 1e-30f, 3.3e-7f, 1.0f, 0.1f, 7.0f, 1e20f, 3.4e38f};
+    auto component = [&] {
+        const std::uint32_t pick = rng() % 4;
+        float v = pick == 0 ? special[rng() % std::size(special)] : u(rng) * std::ldexp(1.0f, int(rng() % 200) - 100);
+        if (pick == 1) v = std::bit_cast<float>(std::uint32_t(rng() % 0x7f800000u));  // any finite bits
+        return rng() % 2 ? -v : v;
+    };
+    for (int i = 0; i < 300000; ++i) {
+        const Ray r{{0, 0, 0}, 0.0f, {component(), component(), component()}, infinity};
+        if (!is_valid_ray(r)) continue;
+        const WatertightRay w(r);
+        const float dz = r.dir[w.kz];
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(w.sx), std::bit_cast<std::uint32_t>(r.dir[w.kx] / dz)) << i;
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(w.sy), std::bit_cast<std::uint32_t>(r.dir[w.ky] / dz)) << i;
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(w.sz), std::bit_cast<std::uint32_t>(1.0f / dz)) << i;
+    }
 }
 
 TEST(Ray, ValidityMatchesTheDefinition) {

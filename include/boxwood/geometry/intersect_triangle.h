@@ -39,10 +39,13 @@ struct WatertightRay {
         ky = kx == 2 ? 0 : kx + 1;
         // Swap kx and ky to keep the winding when the dominant component is negative.
         if (ray.dir[kz] < 0.0f) std::swap(kx, ky);
-        sx = ray.dir[kx] / ray.dir[kz];
-        sy = ray.dir[ky] / ray.dir[kz];
-        sz = 1.0f / ray.dir[kz];
+        // The float shear is the double one rounded: a quotient of floats computed in double
+        // and rounded to float is the correctly rounded float quotient (53 >= 2 * 24 + 2), so
+        // this equals dir[kx] / dir[kz] in float, three divisions fewer per ray.
         set_double_shear(ray);
+        sx = float(dsx);
+        sy = float(dsy);
+        sz = float(dsz);
     }
     /// dsx, dsy, dsz from kx, ky, kz (for callers that fill the float fields themselves).
     void set_double_shear(const Ray& ray) {
