@@ -344,6 +344,18 @@ struct PacketKernels {
         return changed;
     }
 
+    /// Asks for a pushed entry's cache lines (an inner node's, or a block leaf's first block),
+    /// so they arrive while the nearer subtree is walked (as the single-ray kernel does).
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void prefetch_entry(const WideBvh& bvh,
+                                                                                const WideNode<W>* nodes,
+                                                                                const Entry& e) {
+        const char* p = e.count == 0        ? reinterpret_cast<const char*>(nodes + e.ref)
+                        : bvh.block_leaves() ? reinterpret_cast<const char*>(bvh.blocks() + e.ref)
+                                             : reinterpret_cast<const char*>(bvh.triangles().data() + e.ref);
+        const std::size_t bytes = e.count == 0 ? sizeof(WideNode<W>) : sizeof(TriBlock4);
+        for (std::size_t line = 0; line < bytes; line += 64) __builtin_prefetch(p + line);
+    }
+
     /// One group: lanes of `group` share direction signs and the watertight permutation, `key`:
     /// the signs (bit a set: negative on axis a) | 8 x the dominant axis.
     template <bool AnyHit>
@@ -416,7 +428,10 @@ struct PacketKernels {
                     }
                 }
                 if (n > 0) {
-                    for (int k = 0; k < n - 1; ++k) stack[top++] = hits[k];
+                    for (int k = 0; k < n - 1; ++k) {
+                        stack[top++] = hits[k];
+                        prefetch_entry(bvh, nodes, hits[k]);
+                    }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                     cur = hits[n - 1];
                     continue;
