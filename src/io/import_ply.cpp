@@ -109,6 +109,8 @@ Header parse_header(const std::string& data, const std::string& file) {
         if (key == "comment" || key == "obj_info") continue;
         if (key == "end_header") break;
         if (key == "format") {
+            // A second format line (found by fuzz_ply: assimp leaks a reader on it).
+            if (have_format) parse_error(file, line_number, "a second format line");
             if (words.size() != 3) parse_error(file, line_number, "bad format line");
             if (words[1] == "ascii") header.format = Format::ascii;
             else if (words[1] == "binary_little_endian") header.format = Format::binary_little;

@@ -565,6 +565,14 @@ TEST(IoPlyErrors, AsciiListLongerThanItsLine) {
     write_file(dir + "/list.ply", ascii_ply_header(3, 2) + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n3 0 1 2\n");
     expect_load_error<ParseError>(dir + "/list.ply", {"list.ply:13:"});
 }
+TEST(IoPlyErrors, SecondFormatLine) {
+    // fuzz_ply: an ascii header with a binary format line after it made assimp leak its reader.
+    std::string dir = temp_dir("io_ply_two_formats");
+    std::string header = ascii_ply_header(3, 1);
+    header.insert(header.find("element"), "comment x\nformat binary_big_endian 1.0\n");
+    write_file(dir + "/two.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/two.ply", {"two.ply:4:", "a second format line"});
+}
 TEST(IoPlyErrors, IndexOutOfRangeAscii) {
     std::string dir = temp_dir("io_ply_oor_a");
     write_file(dir + "/oor.ply", ascii_ply_header(3, 1) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
