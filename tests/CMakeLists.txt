@@ -5,8 +5,9 @@ set(BOXWOOD_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH "Shar
 add_library(boxwood_test_support STATIC support/test_support.cpp support/synthetic.cpp support/bvh_checks.cpp
   support/accel_cases.cpp)
 target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-# Under ASan + UBSan (scripts/fuzz --tests) the slowest suites run a subset of their sizes, every
-# kernel and ISA still covered, so the sanitizer pass fits the CI time; the normal build runs all.
+# Under ASan + UBSan (scripts/fuzz --tests) the property suites check fewer rays and repeat fewer
+# configurations (test::sanitized_build in support/accel_cases.h; every kernel, ISA and case still
+# runs), so the sanitizer pass fits the CI time; the normal build runs everything.
 if(BOXWOOD_SANITIZE)
   target_compile_definitions(boxwood_test_support PUBLIC BOXWOOD_TEST_SANITIZED=1)
 endif()

@@ -33,6 +33,7 @@
 #include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/check.h"
 #include "builders/build_tree.h"
+#include "wide/prefetch_child.h"
 #include "traverse/ray_box.h"
 
 #ifndef BOXWOOD_WIDE_TARGET
@@ -344,18 +345,6 @@ struct PacketKernels {
         return changed;
     }
 
-    /// Asks for a pushed entry's cache lines (an inner node's, or a block leaf's first block),
-    /// so they arrive while the nearer subtree is walked (as the single-ray kernel does).
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void prefetch_entry(const WideBvh& bvh,
-                                                                                const WideNode<W>* nodes,
-                                                                                const Entry& e) {
-        const char* p = e.count == 0        ? reinterpret_cast<const char*>(nodes + e.ref)
-                        : bvh.block_leaves() ? reinterpret_cast<const char*>(bvh.blocks() + e.ref)
-                                             : reinterpret_cast<const char*>(bvh.triangles().data() + e.ref);
-        const std::size_t bytes = e.count == 0 ? sizeof(WideNode<W>) : sizeof(TriBlock4);
-        for (std::size_t line = 0; line < bytes; line += 64) __builtin_prefetch(p + line);
-    }
-
     /// One group: lanes of `group` share direction signs and the watertight permutation, `key`:
     /// the signs (bit a set: negative on axis a) | 8 x the dominant axis.
     template <bool AnyHit>
@@ -374,7 +363,8 @@ struct PacketKernels {
         g.tmin = L::load(p.tmin);
         g.best = L::load(p.best_t);
         // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
-        // down) and shear, the same divisions lane by lane.
+        // down) and shear: float quotients, equal to WatertightRay's (it rounds the double
+        // quotients, which gives the correctly rounded float ones).
         g.kz = int(key >> 3);
         g.kx = g.kz == 2 ? 0 : g.kz + 1;
         g.ky = g.kx == 2 ? 0 : g.kx + 1;
@@ -430,7 +420,7 @@ struct PacketKernels {
                 if (n > 0) {
                     for (int k = 0; k < n - 1; ++k) {
                         stack[top++] = hits[k];
-                        prefetch_entry(bvh, nodes, hits[k]);
+                        prefetch_child<W>(bvh, hits[k].ref, hits[k].count, bvh.block_leaves());
                     }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                     cur = hits[n - 1];

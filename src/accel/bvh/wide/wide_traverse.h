@@ -17,6 +17,7 @@
 
 #include "boxwood/accel/bvh/wide_bvh.h"
 #include "boxwood/core/check.h"
+#include "wide/prefetch_child.h"
 #include "wide/wide_kernels.h"
 #include "builders/build_tree.h"
 #include "traverse/ray_box.h"
@@ -108,21 +109,6 @@ struct WideKernels {
         }
     }
 
-    /// Asks for a pushed entry's cache lines (an inner node's, or a block leaf's first block),
-    /// so they arrive while the nearer subtree is walked.
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void prefetch_entry(const WideBvh& bvh,
-                                                                                const WideNode<W>* nodes,
-                                                                                std::uint32_t ref,
-                                                                                std::uint32_t count) {
-        if (count == 0) {
-            const char* p = reinterpret_cast<const char*>(nodes + ref);
-            for (std::size_t line = 0; line < sizeof(WideNode<W>); line += 64) __builtin_prefetch(p + line);
-        } else if constexpr (NodeTest::block_leaves) {
-            const char* p = reinterpret_cast<const char*>(bvh.blocks() + ref);
-            for (std::size_t line = 0; line < sizeof(TriBlock4); line += 64) __builtin_prefetch(p + line);
-        }
-    }
-
     /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
     /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
     template <bool AnyHit, bool Count>
@@ -158,7 +144,7 @@ struct WideKernels {
                         if (t_entry[far] < t_entry[near]) std::swap(near, far);
                     }
                     stack[top++] = Entry{node.child[far], node.count[far], t_entry[far]};
-                    prefetch_entry(bvh, nodes, node.child[far], node.count[far]);
+                    prefetch_child<W>(bvh, node.child[far], node.count[far], NodeTest::block_leaves);
                     first = near;
                 } else {
                     // Several children hit: order them near to far (stable on ties), push all
@@ -182,7 +168,7 @@ struct WideKernels {
                     for (int k = n - 1; k > 0; --k) {
                         const int i = idx[k];
                         stack[top++] = Entry{node.child[i], node.count[i], tv[k]};
-                        prefetch_entry(bvh, nodes, node.child[i], node.count[i]);
+                        prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
                     }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                     first = idx[0];
