@@ -19,8 +19,11 @@ if(BOXWOOD_NATIVE)
   target_compile_options(boxwood_warnings INTERFACE -march=native)
 endif()
 if(BOXWOOD_SANITIZE)
-  target_compile_options(boxwood_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
-                         -fno-omit-frame-pointer)
+  # UBSan's object-size check is left out: ASan catches the same out-of-bounds accesses at run
+  # time, and the check stops clang inlining small accessors (Vec3::operator[], BBox::extend),
+  # which made the sanitized suite several times slower in the builders and brute force.
+  target_compile_options(boxwood_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize=object-size
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(boxwood_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(BOXWOOD_FUZZ)
