@@ -6,7 +6,7 @@ add_library(boxwood_test_support STATIC support/test_support.cpp support/synthet
   support/accel_cases.cpp)
 target_include_directories(boxwood_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 # Under ASan + UBSan (scripts/fuzz --tests) the property suites check fewer rays and repeat fewer
-# configurations (test::sanitized_build in support/accel_cases.h; every kernel, ISA and case still
+# configurations (test::sanitized_build in support/test_support.h; every kernel, ISA and case still
 # runs), so the sanitizer pass fits the CI time; the normal build runs everything.
 if(BOXWOOD_SANITIZE)
   target_compile_definitions(boxwood_test_support PUBLIC BOXWOOD_TEST_SANITIZED=1)
@@ -23,6 +23,16 @@ function(boxwood_add_test_suite suite)
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
     target_link_libraries(${name} PRIVATE boxwood_test_support GTest::gtest_main)
+    # One precompiled GoogleTest header, made by the first suite and reused by the others (they
+    # share its flags): parsing gtest.h took about 1.5 s of each test file's compile, nearly 2 s
+    # in the sanitizer build.
+    get_property(pch_owner GLOBAL PROPERTY boxwood_test_pch_owner)
+    if(pch_owner)
+      target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+    else()
+      target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <string> <vector>)
+      set_property(GLOBAL PROPERTY boxwood_test_pch_owner ${name})
+    endif()
     add_test(NAME ${suite}.${name} COMMAND ${name})
     set_tests_properties(${suite}.${name} PROPERTIES LABELS ${suite}
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -840,7 +840,8 @@ std::string instanced_gltf(int nodes) {
     std::string node_list, node_ids;
     for (int n = 0; n < nodes; ++n) {
         node_list += std::string(n ? "," : "") + R"({"mesh": 0, "translation": [)" + std::to_string(n) + ", 0, 0]}";
-        node_ids += (n ? "," : "") + std::to_string(n);
+        if (n) node_ids += ',';
+        node_ids += std::to_string(n);  // not `"," + to_string(n)`: gcc 12's false -Wstringop-overflow
     }
     return R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [)" + node_ids + R"(]}],
   "nodes": [)" + node_list + R"(],
