@@ -101,9 +101,12 @@ TEST_F(CliRaycast, BvhAgreesWithBruteForce) {
 }
 
 TEST_F(CliRaycast, EveryBuilderAndOrderAgreesWithBruteForce) {
-    for (const char* builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"})
-        for (const char* order : {"distance", "split-axis-sign", "centroid-axis"}) {
-            const std::string extra = std::string("--quiet --builder ") + builder + " --order " + order;
+    for (const std::string builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"})
+        for (const std::string order : {"distance", "split-axis-sign", "centroid-axis"}) {
+            // Under sanitizers every builder once and every order once (7 runs, not 15): each
+            // run loads and builds the bunny, and the property suites cover every pair there.
+            if (test::sanitized_build && order != "distance" && builder != "binned-sah") continue;
+            const std::string extra = "--quiet --builder " + builder + " --order " + order;
             expect_same_hits(*reference_, raycast_hits(rays_path(), path("variant.hits"), extra), extra);
         }
     expect_same_hits(*reference_, raycast_hits(rays_path(), path("recursive.hits"), "--quiet --kernel recursive"),

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "boxwood/accel/accel.h"
+#include "test_support.h"  // sanitized_build
 
 namespace boxwood::test {
 
@@ -22,15 +23,6 @@ struct AccelCase {
     /// A real scan (tens of thousands of triangles): the costly case to build and to brute-force.
     bool real_scan = false;
 };
-
-/// True in the ASan + UBSan build (BOXWOOD_TEST_SANITIZED, tests/CMakeLists.txt). There the
-/// real-scan cases keep every third ray (all kinds of ray still), and the suites build the
-/// costliest structures on them in fewer configurations, so the sanitizer pass fits the CI time.
-#ifdef BOXWOOD_TEST_SANITIZED
-inline constexpr bool sanitized_build = true;
-#else
-inline constexpr bool sanitized_build = false;
-#endif
 
 /// Every case, built once: the bunny, random soups, axis-aligned quads hit by axis-parallel
 /// rays, closed meshes hit through edges and vertices, hostile and degenerate triangles, one

@@ -10,6 +10,15 @@
 
 namespace boxwood::test {
 
+/// True in the ASan + UBSan build (BOXWOOD_TEST_SANITIZED, tests/CMakeLists.txt). There the
+/// suites run the same code paths on less data (fewer rays on the real scans, fewer
+/// configurations of the costliest builds, smaller scenes), so the sanitizer pass fits the CI time.
+#ifdef BOXWOOD_TEST_SANITIZED
+inline constexpr bool sanitized_build = true;
+#else
+inline constexpr bool sanitized_build = false;
+#endif
+
 /// Path of a file in ../shared/scenes.
 std::string scene_path(const std::string& name);
 /// A fresh per-test temporary directory (created; under the build tree).

@@ -92,8 +92,10 @@ std::vector<Triangle> long_triangles_scene(std::size_t small, std::size_t long_c
 }
 
 TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
-    // Parallel binning and subtree tasks must not change the tree: same nodes, same order.
-    auto soup = test::random_soup(50000, 24);
+    // Parallel binning and subtree tasks must not change the tree: same nodes, same order. The
+    // soup is above binned-SAH's parallel binning threshold (2^16 references), the long
+    // triangles above sbvh's (2^14).
+    auto soup = test::random_soup(70000, 24);
     auto long_tris = long_triangles_scene(30000, 3000, 26);
     for (const char* builder : {"binned-sah", "sbvh"}) {
         const auto& tris = std::string(builder) == "sbvh" ? long_tris : soup;
