@@ -2,9 +2,11 @@
 
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <iostream>
 #include <sstream>
 
+#include "boxwood/core/byte_size.h"
 #include "boxwood/core/error.h"
 #include "boxwood/core/strings.h"
 
@@ -130,11 +132,33 @@ void add_space_options(CLI::App& app, AccelArgs& args) {
 
 void add_limit_options(CLI::App& app, ImportLimits& limits) {
     app.add_option("--max-triangles", limits.max_triangles,
-                   "Refuse scenes with more triangles than this (checked before they are allocated; "
-                   "the default depends on this machine's memory)")
+                   "Refuse scenes with more triangles than this (checked before they are allocated)")
         ->capture_default_str()
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
         ->group("Limits");
+    app.add_option_function<std::string>(
+           "--max-memory",
+           [&limits](const std::string& text) {
+               const std::optional<std::uint64_t> bytes = parse_byte_size(text);
+               if (!bytes)
+                   throw CLI::ValidationError("--max-memory " + text +
+                                              ": expected a size in bytes with an optional K, M, G or T "
+                                              "(powers of 1024), e.g. 512M or 8G");
+               limits.max_memory = *bytes;
+           },
+           "Memory the run may use, in bytes or with K, M, G, T (e.g. 8G). A scene needing more (" +
+               std::to_string(ImportLimits::bytes_per_triangle) +
+               " bytes per triangle) is refused before its triangles are allocated; so are rays files, images "
+               "(half of it at most) and bench workloads that would not fit. Default: this machine's memory (" +
+               format_bytes(double(ImportLimits::physical_memory())) + ")")
+        ->type_name("SIZE")
+        ->group("Limits");
+}
+
+std::string memory_excess(double bytes, const ImportLimits& limits) {
+    if (bytes <= double(limits.max_memory)) return "";
+    return "need about " + format_bytes(bytes) + ", more than the memory limit of " +
+           format_bytes(double(limits.max_memory)) + " (raise it with --max-memory)";
 }
 
 BuildOptions to_build_options(const AccelArgs& args) {

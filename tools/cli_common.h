@@ -51,8 +51,12 @@ void add_space_options(CLI::App& app, AccelArgs& args);
 /// offending option ("--accel: unknown accelerator 'foo' (expected brute, bvh, kdtree, bih)").
 BuildOptions to_build_options(const AccelArgs& args);
 
-/// Adds --max-triangles (the import cap against hostile or mistaken input) to `app`.
+/// Adds --max-triangles and --max-memory (the caps against hostile or mistaken input) to `app`.
 void add_limit_options(CLI::App& app, ImportLimits& limits);
+
+/// "need about X, more than the memory limit of Y (raise it with --max-memory)" when `bytes`
+/// exceed limits.max_memory; empty when they fit. Callers prefix what needs them.
+std::string memory_excess(double bytes, const ImportLimits& limits);
 
 /// Milliseconds since `start`.
 double ms_since(std::chrono::steady_clock::time_point start);

@@ -4,10 +4,12 @@
 // library is built.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -149,6 +151,10 @@ bench::BenchConfig to_config(const BenchArgs& args) {
     if (args.synthetic > args.limits.max_triangles)
         throw InvalidArgument("--synthetic " + std::to_string(args.synthetic) + ": more than --max-triangles " +
                               std::to_string(args.limits.max_triangles));
+    if (const std::string excess = memory_excess(
+            double(args.synthetic) * double(ImportLimits::bytes_per_triangle), args.limits);
+        !excess.empty())
+        throw InvalidArgument("--synthetic " + std::to_string(args.synthetic) + ": the triangles " + excess);
 
     // Names: each accelerator and builder goes through the shared validation for its message.
     cfg.accels = parse_names(args.accel, accel_names());
@@ -206,6 +212,22 @@ bench::BenchConfig to_config(const BenchArgs& args) {
         throw InvalidArgument("--height " + std::to_string(args.height) + ": expected 1..16384");
     if (args.reps < 1 || args.reps > 1000) throw InvalidArgument("--reps " + std::to_string(args.reps) + ": expected 1..1000");
     if (args.check_rays < 1) throw InvalidArgument("--check-rays: expected at least 1");
+    // The rays must fit before they are made or read: each with its reference hit and a system's
+    // (three workloads of width x height rays, or the file's). --build-only makes none.
+    constexpr double bytes_per_ray = sizeof(Ray) + 2 * sizeof(Hit);
+    if (!args.build_only && args.rays.empty()) {
+        const std::string excess =
+            memory_excess(3.0 * double(args.width) * double(args.height) * bytes_per_ray, args.limits);
+        if (!excess.empty())
+            throw InvalidArgument("--width " + std::to_string(args.width) + " --height " +
+                                  std::to_string(args.height) + ": the rays " + excess);
+    } else if (!args.build_only) {
+        std::error_code ec;
+        const std::uintmax_t records = std::filesystem::file_size(args.rays, ec) / sizeof(Ray);
+        const std::string excess = ec ? "" : memory_excess(double(records) * bytes_per_ray, args.limits);
+        if (!excess.empty())
+            throw IoError(args.rays + ": " + std::to_string(records) + " rays with their hits " + excess);
+    }
     cfg.width = args.width;
     cfg.height = args.height;
     cfg.reps = args.reps;

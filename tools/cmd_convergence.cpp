@@ -226,6 +226,7 @@ int run_convergence_command(const ConvergenceArgs& a) {
             ro.sampler = kind;
             ro.seed = seed;
             ro.threads = threads;
+            ro.max_memory = a.limits.max_memory;
             const Film film = boxwood::render::render(*render_scene, *camera, *integrator, ro);
             for (std::size_t p = 0; p < out.size(); ++p)
                 out[p] = 0.2126f * film.rgb[3 * p] + 0.7152f * film.rgb[3 * p + 1] + 0.0722f * film.rgb[3 * p + 2];

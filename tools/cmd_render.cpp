@@ -249,6 +249,7 @@ int run_render(const RenderArgs& a) {
     ro.target_error = a.target_error;
     ro.max_spp = a.max_spp;
     ro.packets = !a.no_packets;
+    ro.max_memory = a.limits.max_memory;
     ro.validate();
     if (!a.spp_map.empty()) {
         if (ro.target_error <= 0.0) throw InvalidArgument("--spp-map " + a.spp_map + ": needs --target-error");

@@ -14,6 +14,7 @@
 #include <system_error>
 #include <unistd.h>
 
+#include "boxwood/core/byte_size.h"
 #include "io_util.h"
 
 namespace boxwood {
@@ -133,16 +134,24 @@ void check_triangle_budget(const std::string& file, std::uint64_t triangles, con
     if (triangles > limits.max_triangles)
         parse_error(file, std::to_string(triangles) + " triangles is more than the limit of " +
                               std::to_string(limits.max_triangles) + " (raise it with --max-triangles)");
+    if (triangles > limits.max_memory / ImportLimits::bytes_per_triangle) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "%llu triangles need about %s (%llu bytes each for the scene, the BVH and its build), "
+                      "more than the memory limit of %s (raise it with --max-memory)",
+                      static_cast<unsigned long long>(triangles),
+                      format_bytes(double(triangles) * double(ImportLimits::bytes_per_triangle)).c_str(),
+                      static_cast<unsigned long long>(ImportLimits::bytes_per_triangle),
+                      format_bytes(double(limits.max_memory)).c_str());
+        parse_error(file, buf);
+    }
 }
 
 }  // namespace io_detail
 
-std::uint64_t ImportLimits::default_max_triangles() {
+std::uint64_t ImportLimits::physical_memory() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
-    const std::uint64_t memory = pages > 0 && page_size > 0 ? std::uint64_t(pages) * std::uint64_t(page_size) : 0;
-    const std::uint64_t by_memory = memory / 300;
-    const std::uint64_t cap = 100'000'000;
-    return by_memory > 0 && by_memory < cap ? by_memory : cap;
+    return pages > 0 && page_size > 0 ? std::uint64_t(pages) * std::uint64_t(page_size) : std::uint64_t(64) << 30;
 }
 
 Scene load_scene(const std::string& path, const ImportLimits& limits) {

@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "boxwood/core/byte_size.h"
 #include "boxwood/core/error.h"
 
 namespace boxwood::render {
@@ -43,13 +44,14 @@ void RenderOptions::validate() const {
                                   "progressive one (random, halton, sobol, r2)");
     }
     const double need = double(width) * double(height) * bytes_per_pixel;
-    const double have = physical_memory_bytes();
-    if (need > 0.5 * have || width > (1 << 20) || height > (1 << 20)) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "--width %d --height %d: the image needs %.1f GiB, more than half of this machine's %.1f GiB",
-                      width, height, need / double(1ull << 30), have / double(1ull << 30));
-        throw InvalidArgument(buf);
-    }
+    const double have = max_memory > 0 ? double(max_memory) : physical_memory_bytes();
+    if (width > (1 << 20) || height > (1 << 20))
+        throw InvalidArgument("--width " + std::to_string(width) + " --height " + std::to_string(height) +
+                              ": at most 1048576 pixels a side");
+    if (need > 0.5 * have)
+        throw InvalidArgument("--width " + std::to_string(width) + " --height " + std::to_string(height) +
+                              ": the image needs " + format_bytes(need) + ", more than half of " +
+                              (max_memory > 0 ? "--max-memory " : "this machine's memory, ") + format_bytes(have));
 }
 
 int tile_count(const RenderOptions& o) {

@@ -233,5 +233,50 @@ TEST(CliBadInput, TriangleCapRefusesTheSceneInEveryCommand) {
     EXPECT_EQ(run_cli("stats " + bunny + " --max-triangles 69451").status, 0);
 }
 
+TEST(CliBadInput, MemoryCapRefusesScenesRaysAndImagesThatWouldNotFit) {
+    const std::string bunny = quoted(scene_path("stanford_bunny.obj"));
+    const std::string dir = temp_dir("cli_memory_cap");
+    write_rays_file(dir + "/one.rays", {Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity}});
+    // The bunny's 69451 triangles need about 19.9 MiB at 300 bytes each.
+    for (const std::string& args :
+         {"stats " + bunny, "render " + bunny + " -o " + quoted(dir + "/x.png") + " --width 8 --height 8",
+          "raycast " + bunny + " --rays " + quoted(dir + "/one.rays") + " --out " + quoted(dir + "/x.hits"),
+          "bench " + bunny + " --build-only"}) {
+        SCOPED_TRACE(args);
+        const CliResult r = run_cli(args + " --max-memory 16M");
+        EXPECT_EQ(r.status, 1) << r.err;
+        EXPECT_TRUE(is_one_line(r.err)) << r.err;
+        EXPECT_NE(r.err.find("stanford_bunny.obj"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("69451 triangles need about 19.9 MiB"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("memory limit of 16.0 MiB (raise it with --max-memory)"), std::string::npos) << r.err;
+        for (const char* bad : {"0", "12Q", "G", "-5", "1.5.2"}) {
+            const CliResult b = run_cli(args + " --max-memory " + bad);
+            EXPECT_EQ(b.status, 2) << bad << "\n" << b.err;
+            EXPECT_NE(b.err.find("--max-memory " + std::string(bad)), std::string::npos) << b.err;
+        }
+    }
+    EXPECT_EQ(run_cli("stats " + bunny + " --max-memory 20M").status, 0);
+
+    // A rays file that fits with the scene in 21 MiB only when it is small.
+    std::vector<Ray> many(40000, Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity});
+    write_rays_file(dir + "/many.rays", many);
+    const std::string raycast = "raycast " + bunny + " --out " + quoted(dir + "/many.hits") + " --max-memory 21M --rays ";
+    const CliResult r = run_cli(raycast + quoted(dir + "/many.rays"));
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(is_one_line(r.err)) << r.err;
+    EXPECT_NE(r.err.find("many.rays: 40000 rays with their hits and the scene need about"), std::string::npos)
+        << r.err;
+    EXPECT_EQ(run_cli(raycast + quoted(dir + "/one.rays")).status, 0);
+
+    // Images and bench workloads are sized before anything is allocated: bad usage, status 2.
+    const CliResult image = run_cli("render -o " + quoted(dir + "/big.png") + " --width 4096 --height 4096 --max-memory 100M");
+    EXPECT_EQ(image.status, 2) << image.err;
+    EXPECT_NE(image.err.find("the image needs 512.0 MiB, more than half of --max-memory 100.0 MiB"), std::string::npos)
+        << image.err;
+    const CliResult bench = run_cli("bench --width 16384 --height 16384 --max-memory 1G");
+    EXPECT_EQ(bench.status, 2) << bench.err;
+    EXPECT_NE(bench.err.find("--width 16384 --height 16384: the rays need about"), std::string::npos) << bench.err;
+}
+
 }  // namespace
 }  // namespace boxwood::test

@@ -12,6 +12,7 @@
 #include <limits>
 #include <vector>
 
+#include "boxwood/core/byte_size.h"
 #include "boxwood/core/error.h"
 #include "boxwood/io/import.h"
 #include "test_support.h"
@@ -852,10 +853,50 @@ std::string instanced_gltf(int nodes) {
                 {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}]})";
 }
 
-TEST(IoLimits, DefaultCapIsPositiveAndAtMostAHundredMillion) {
-    const std::uint64_t cap = ImportLimits::default_max_triangles();
-    EXPECT_GT(cap, 1'000'000u);
-    EXPECT_LE(cap, 100'000'000u);
+TEST(IoLimits, DefaultsAreAHundredMillionTrianglesAndThisMachinesMemory) {
+    const ImportLimits limits;
+    EXPECT_EQ(limits.max_triangles, 100'000'000u);
+    EXPECT_EQ(limits.max_memory, ImportLimits::physical_memory());
+    EXPECT_GT(limits.max_memory, std::uint64_t(256) << 20);  // any machine that runs this suite has more
+}
+
+TEST(IoLimits, MemoryCapRefusesTheSceneBeforeItsTrianglesAreAllocated) {
+    const std::string dir = test::temp_dir("io_limits_memory");
+    test::write_file(dir + "/many.gltf", instanced_gltf(3000));  // 6000 triangles from a few KB
+    test::write_file(dir + "/penta.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0.5 1.5 0\nv 0 1 0\nf 1 2 3 4 5\n");
+    for (const auto& [name, triangles] : {std::pair{"/many.gltf", 6000u}, std::pair{"/penta.obj", 3u}}) {
+        SCOPED_TRACE(name);
+        ImportLimits limits;
+        limits.max_memory = triangles * ImportLimits::bytes_per_triangle;
+        EXPECT_EQ(load_scene(dir + name, limits).triangle_count(), triangles);
+        limits.max_memory -= 1;
+        try {
+            load_scene(dir + name, limits);
+            ADD_FAILURE() << "the scene passed a memory cap one byte too small";
+        } catch (const ParseError& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(name + 1), std::string::npos) << what;
+            EXPECT_NE(what.find(std::to_string(triangles) + " triangles need about"), std::string::npos) << what;
+            EXPECT_NE(what.find("--max-memory"), std::string::npos) << what;
+        }
+    }
+}
+
+TEST(ByteSize, ParsesUnitsAndRefusesTheRest) {
+    EXPECT_EQ(parse_byte_size("4096"), 4096u);
+    EXPECT_EQ(parse_byte_size("1K"), 1024u);
+    EXPECT_EQ(parse_byte_size("512M"), 512ull << 20);
+    EXPECT_EQ(parse_byte_size("8g"), 8ull << 30);
+    EXPECT_EQ(parse_byte_size("8GiB"), 8ull << 30);
+    EXPECT_EQ(parse_byte_size("8GB"), 8ull << 30);
+    EXPECT_EQ(parse_byte_size("1.5G"), 3ull << 29);
+    EXPECT_EQ(parse_byte_size("2T"), 2ull << 40);
+    EXPECT_EQ(parse_byte_size("100B"), 100u);
+    for (const char* bad : {"", "0", "0.1", "G", ".", "1.2.3", "-5", "5X", "5 G", "1e9", "8GiBs", "nan", "99999999T"})
+        EXPECT_FALSE(parse_byte_size(bad).has_value()) << bad;
+    EXPECT_EQ(format_bytes(12), "12 bytes");
+    EXPECT_EQ(format_bytes(1536), "1.5 KiB");
+    EXPECT_EQ(format_bytes(double(3ull << 30)), "3.0 GiB");
 }
 
 TEST(IoLimits, InstancedGltfIsRefusedBeforeItExpandsPastTheCap) {

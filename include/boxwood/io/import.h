@@ -9,14 +9,21 @@
 namespace boxwood {
 
 /// Caps that keep hostile input from exhausting memory. A file that would produce more
-/// triangles than max_triangles is refused (ParseError) as soon as the count is known, before
-/// the triangles are allocated: for OBJ and PLY after a scan of the file, for glTF before each
-/// primitive is expanded (node instancing multiplies a small file's triangles).
+/// triangles than max_triangles, or more than max_memory / bytes_per_triangle, is refused
+/// (ParseError) as soon as the count is known, before the triangles are allocated: for OBJ and
+/// PLY after a scan of the file, for glTF before each primitive is expanded (node instancing
+/// multiplies a small file's triangles).
 struct ImportLimits {
-    std::uint64_t max_triangles = default_max_triangles();
-    /// 100 million triangles, or fewer on a machine with under ~30 GB of memory (about 300
-    /// bytes per triangle for the scene, the BVH and the build's scratch space).
-    static std::uint64_t default_max_triangles();
+    /// Memory a triangle takes at the peak of loading and building: the default build peaks at
+    /// 202 bytes per triangle above the mesh (bench/build_memory.cpp, docs/performance.md), and
+    /// the mesh and the loader's copy of it take the rest.
+    static constexpr std::uint64_t bytes_per_triangle = 300;
+    static constexpr std::uint64_t default_max_triangles = 100'000'000;
+    /// This machine's physical memory in bytes (64 GiB when the system does not say).
+    static std::uint64_t physical_memory();
+
+    std::uint64_t max_triangles = default_max_triangles;
+    std::uint64_t max_memory = physical_memory();  ///< bytes (the CLI's --max-memory)
 };
 
 /// Loads a scene file, choosing the format from the extension (.obj, .ply, .gltf, .glb;

@@ -35,9 +35,12 @@ struct RenderOptions {
     /// integrator takes a first hit (all but heatmap) and sampling is not adaptive. The image
     /// is the same bit for bit either way; only the speed differs.
     bool packets = true;
+    /// Memory the render may use, in bytes (the CLI's --max-memory); 0 = this machine's
+    /// physical memory. An image whose buffers need more than half of it is refused.
+    std::uint64_t max_memory = 0;
 
     /// Throws InvalidArgument naming the option and value: width/height < 1 or an image too
-    /// large for this machine's memory, spp < 1, threads < 0, target_error < 0 or not finite,
+    /// large for max_memory, spp < 1, threads < 0, target_error < 0 or not finite,
     /// and with target_error > 0: max_spp < spp or a sampler that is not progressive.
     void validate() const;
 };
