@@ -146,10 +146,11 @@ void add_limit_options(CLI::App& app, ImportLimits& limits) {
                                               "(powers of 1024), e.g. 512M or 8G");
                limits.max_memory = *bytes;
            },
-           "Memory the run may use, in bytes or with K, M, G, T (e.g. 8G). A scene needing more (" +
+           "Memory limit, in bytes or with K, M, G, T (e.g. 8G), checked against estimates before anything "
+               "is allocated: a scene file's triangles (" +
                std::to_string(ImportLimits::bytes_per_triangle) +
-               " bytes per triangle) is refused before its triangles are allocated; so are rays files, images "
-               "(half of it at most) and bench workloads that would not fit. Default: this machine's memory (" +
+               " bytes each, the default BVH build's peak), a rays file with its hits (raycast: and the scene), "
+               "a render's image buffers (at most half of it), bench's rays. Default: this machine's memory (" +
                format_bytes(double(ImportLimits::physical_memory())) + ")")
         ->type_name("SIZE")
         ->group("Limits");

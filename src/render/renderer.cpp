@@ -50,8 +50,8 @@ void RenderOptions::validate() const {
                               ": at most 1048576 pixels a side");
     if (need > 0.5 * have)
         throw InvalidArgument("--width " + std::to_string(width) + " --height " + std::to_string(height) +
-                              ": the image needs " + format_bytes(need) + ", more than half of " +
-                              (max_memory > 0 ? "--max-memory " : "this machine's memory, ") + format_bytes(have));
+                              ": the image needs " + format_bytes(need) + ", more than half of the memory limit of " +
+                              format_bytes(have) + " (--max-memory; the default is this machine's memory)");
 }
 
 int tile_count(const RenderOptions& o) {

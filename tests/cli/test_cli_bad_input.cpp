@@ -271,11 +271,21 @@ TEST(CliBadInput, MemoryCapRefusesScenesRaysAndImagesThatWouldNotFit) {
     // Images and bench workloads are sized before anything is allocated: bad usage, status 2.
     const CliResult image = run_cli("render -o " + quoted(dir + "/big.png") + " --width 4096 --height 4096 --max-memory 100M");
     EXPECT_EQ(image.status, 2) << image.err;
-    EXPECT_NE(image.err.find("the image needs 512.0 MiB, more than half of --max-memory 100.0 MiB"), std::string::npos)
+    EXPECT_NE(image.err.find("the image needs 512.0 MiB, more than half of the memory limit of 100.0 MiB"),
+              std::string::npos)
         << image.err;
+    const CliResult wide = run_cli("render -o " + quoted(dir + "/wide.png") + " --width 2000000 --height 1");
+    EXPECT_EQ(wide.status, 2) << wide.err;
+    EXPECT_NE(wide.err.find("--width 2000000 --height 1: at most 1048576 pixels a side"), std::string::npos)
+        << wide.err;
     const CliResult bench = run_cli("bench --width 16384 --height 16384 --max-memory 1G");
     EXPECT_EQ(bench.status, 2) << bench.err;
     EXPECT_NE(bench.err.find("--width 16384 --height 16384: the rays need about"), std::string::npos) << bench.err;
+    // A rays file for bench is sized before it is read (its rays with two hits each: 2.4 MiB).
+    const CliResult file = run_cli("bench --rays " + quoted(dir + "/many.rays") + " --max-memory 2M");
+    EXPECT_EQ(file.status, 1) << file.err;
+    EXPECT_NE(file.err.find("many.rays: 40000 rays with their hits need about 2.4 MiB"), std::string::npos)
+        << file.err;
 }
 
 }  // namespace

@@ -104,7 +104,8 @@ TEST_F(CliRaycast, EveryBuilderAndOrderAgreesWithBruteForce) {
     for (const std::string builder : {"median-alternate", "median-longest", "sweep-sah", "binned-sah", "sbvh"})
         for (const std::string order : {"distance", "split-axis-sign", "centroid-axis"}) {
             // Under sanitizers every builder once and every order once (7 runs, not 15): each
-            // run loads and builds the bunny, and the property suites cover every pair there.
+            // run loads and builds the bunny there. The property suites check every pair on
+            // the synthetic cases, and sbvh on the bunny in one order.
             if (test::sanitized_build && order != "distance" && builder != "binned-sah") continue;
             const std::string extra = "--quiet --builder " + builder + " --order " + order;
             expect_same_hits(*reference_, raycast_hits(rays_path(), path("variant.hits"), extra), extra);

@@ -892,7 +892,7 @@ TEST(ByteSize, ParsesUnitsAndRefusesTheRest) {
     EXPECT_EQ(parse_byte_size("1.5G"), 3ull << 29);
     EXPECT_EQ(parse_byte_size("2T"), 2ull << 40);
     EXPECT_EQ(parse_byte_size("100B"), 100u);
-    for (const char* bad : {"", "0", "0.1", "G", ".", "1.2.3", "-5", "5X", "5 G", "1e9", "8GiBs", "nan", "99999999T"})
+    for (const char* bad : {"", "0", "0.1", "G", ".", "1.2.3", "-5", "5X", "5 G", "1e9", "8GiBs", "100BiB", "nan", "99999999T"})
         EXPECT_FALSE(parse_byte_size(bad).has_value()) << bad;
     EXPECT_EQ(format_bytes(12), "12 bytes");
     EXPECT_EQ(format_bytes(1536), "1.5 KiB");

@@ -34,7 +34,7 @@ inline std::optional<std::uint64_t> parse_byte_size(const std::string& text) {
     if (number.empty() || number.find('.') != number.rfind('.') || number == ".") return std::nullopt;
     std::string unit = text.substr(i);
     for (char& c : unit) c = char(c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c);
-    if (unit.size() == 3 && unit.substr(1) == "IB") unit.resize(1);
+    if (unit.size() == 3 && unit.substr(1) == "IB" && unit[0] != 'B') unit.resize(1);
     else if (unit.size() == 2 && unit[1] == 'B' && unit[0] != 'B') unit.resize(1);
     double scale;
     if (unit.empty() || unit == "B") scale = 1.0;
