@@ -26,19 +26,21 @@ struct Avx2NodeTest<8> {
         const Triangle* tris, float& best_t, Hit& hit) {
         return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
     }
+    /// As the AVX-512 test: lo and hi rows at fixed offsets, each with the reciprocal of its
+    /// plane's role for this ray, and a blend on the direction's sign picks near and far.
     struct RayData {
-        __m256 org[3], inv_near[3], inv_far[3];
-        int near_row[3], far_row[3];
+        __m256 org[3], inv_lo[3], inv_hi[3];
+        __m256 hi_is_near[3];  ///< all bits set when RayBoxPrecomp::negative (1 / dir's sign bit, -0.0 included)
         WatertightRay4 tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
                                                            const WatertightRay& w)
             : tri(ray, w) {
             for (int a = 0; a < 3; ++a) {
+                const bool negative = b.box.negative[a];
                 org[a] = _mm256_set1_ps(b.box.org[a]);
-                inv_near[a] = _mm256_set1_ps(b.box.inv_dir_near[a]);
-                inv_far[a] = _mm256_set1_ps(b.box.inv_dir_far[a]);
-                near_row[a] = b.near_row[a];
-                far_row[a] = b.far_row[a];
+                inv_lo[a] = _mm256_set1_ps(negative ? b.box.inv_dir_far[a] : b.box.inv_dir_near[a]);
+                inv_hi[a] = _mm256_set1_ps(negative ? b.box.inv_dir_near[a] : b.box.inv_dir_far[a]);
+                hi_is_near[a] = _mm256_castsi256_ps(_mm256_set1_epi32(negative ? -1 : 0));
             }
         }
     };
@@ -46,10 +48,11 @@ struct Avx2NodeTest<8> {
                                                                           float tmin, float tmax, float* t_entry) {
         __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
         for (int a = 0; a < 3; ++a) {
-            const __m256 t_near =
-                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.near_row[a]]), r.org[a]), r.inv_near[a]);
-            const __m256 t_far =
-                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.far_row[a]]), r.org[a]), r.inv_far[a]);
+            const __m256 t_lo = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a]), r.org[a]), r.inv_lo[a]);
+            const __m256 t_hi =
+                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a + 3]), r.org[a]), r.inv_hi[a]);
+            const __m256 t_near = _mm256_blendv_ps(t_lo, t_hi, r.hi_is_near[a]);
+            const __m256 t_far = _mm256_blendv_ps(t_hi, t_lo, r.hi_is_near[a]);
             t0 = _mm256_max_ps(t_near, t0);
             t1 = _mm256_min_ps(t_far, t1);
         }

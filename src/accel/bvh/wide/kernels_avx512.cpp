@@ -26,19 +26,23 @@ struct Avx512NodeTest<8> {
         const Triangle* tris, float& best_t, Hit& hit) {
         return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
     }
+    /// The lo and hi rows load at fixed offsets and each gets the reciprocal of the role its
+    /// plane plays for this ray (near or far); a blend on the direction's sign then picks the
+    /// near and far distances. Same operations as intersect_box(), and no per-ray row indices
+    /// to keep in registers (gcc spilled them and reloaded six per node).
     struct RayData {
-        __m256 org[3], inv_near[3], inv_far[3];
-        int near_row[3], far_row[3];
+        __m256 org[3], inv_lo[3], inv_hi[3];
+        __mmask8 hi_is_near[3];  ///< all lanes set when RayBoxPrecomp::negative (1 / dir's sign bit, -0.0 included)
         WatertightRay4 tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
                                                            const WatertightRay& w)
             : tri(ray, w) {
             for (int a = 0; a < 3; ++a) {
+                const bool negative = b.box.negative[a];
                 org[a] = _mm256_set1_ps(b.box.org[a]);
-                inv_near[a] = _mm256_set1_ps(b.box.inv_dir_near[a]);
-                inv_far[a] = _mm256_set1_ps(b.box.inv_dir_far[a]);
-                near_row[a] = b.near_row[a];
-                far_row[a] = b.far_row[a];
+                inv_lo[a] = _mm256_set1_ps(negative ? b.box.inv_dir_far[a] : b.box.inv_dir_near[a]);
+                inv_hi[a] = _mm256_set1_ps(negative ? b.box.inv_dir_near[a] : b.box.inv_dir_far[a]);
+                hi_is_near[a] = negative ? __mmask8(0xFF) : __mmask8(0);
             }
         }
     };
@@ -46,10 +50,11 @@ struct Avx512NodeTest<8> {
                                                                           float tmin, float tmax, float* t_entry) {
         __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
         for (int a = 0; a < 3; ++a) {
-            const __m256 t_near =
-                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.near_row[a]]), r.org[a]), r.inv_near[a]);
-            const __m256 t_far =
-                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[r.far_row[a]]), r.org[a]), r.inv_far[a]);
+            const __m256 t_lo = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a]), r.org[a]), r.inv_lo[a]);
+            const __m256 t_hi =
+                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a + 3]), r.org[a]), r.inv_hi[a]);
+            const __m256 t_near = _mm256_mask_blend_ps(r.hi_is_near[a], t_lo, t_hi);
+            const __m256 t_far = _mm256_mask_blend_ps(r.hi_is_near[a], t_hi, t_lo);
             t0 = _mm256_max_ps(t_near, t0);
             t1 = _mm256_min_ps(t_far, t1);
         }
