@@ -1,10 +1,12 @@
 #include "cli_common.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <iostream>
 #include <sstream>
+#include <system_error>
 
 #include "boxwood/core/byte_size.h"
 #include "boxwood/core/error.h"
@@ -160,6 +162,15 @@ std::string memory_excess(double bytes, const ImportLimits& limits) {
     if (bytes <= double(limits.max_memory)) return "";
     return "need about " + format_bytes(bytes) + ", more than the memory limit of " +
            format_bytes(double(limits.max_memory)) + " (raise it with --max-memory)";
+}
+
+void check_rays_file_fits(const std::string& path, double bytes_per_ray, double other_bytes, const std::string& what,
+                          const ImportLimits& limits) {
+    std::error_code ec;
+    const std::uintmax_t records = std::filesystem::file_size(path, ec) / sizeof(Ray);
+    if (ec) return;
+    const std::string excess = memory_excess(double(records) * bytes_per_ray + other_bytes, limits);
+    if (!excess.empty()) throw IoError(path + ": " + std::to_string(records) + " rays " + what + " " + excess);
 }
 
 BuildOptions to_build_options(const AccelArgs& args) {

@@ -58,6 +58,12 @@ void add_limit_options(CLI::App& app, ImportLimits& limits);
 /// exceed limits.max_memory; empty when they fit. Callers prefix what needs them.
 std::string memory_excess(double bytes, const ImportLimits& limits);
 
+/// Throws IoError "FILE: N rays with their hits[ and the scene] need about ..." when a rays file's
+/// records, `bytes_per_ray` each, plus `other_bytes` exceed the limit; before the file is read.
+/// A file that cannot be sized is left to the reader's own error.
+void check_rays_file_fits(const std::string& path, double bytes_per_ray, double other_bytes, const std::string& what,
+                          const ImportLimits& limits);
+
 /// Milliseconds since `start`.
 double ms_since(std::chrono::steady_clock::time_point start);
 

@@ -4,12 +4,10 @@
 // library is built.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <optional>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -222,11 +220,7 @@ bench::BenchConfig to_config(const BenchArgs& args) {
             throw InvalidArgument("--width " + std::to_string(args.width) + " --height " +
                                   std::to_string(args.height) + ": the rays " + excess);
     } else if (!args.build_only) {
-        std::error_code ec;
-        const std::uintmax_t records = std::filesystem::file_size(args.rays, ec) / sizeof(Ray);
-        const std::string excess = ec ? "" : memory_excess(double(records) * bytes_per_ray, args.limits);
-        if (!excess.empty())
-            throw IoError(args.rays + ": " + std::to_string(records) + " rays with their hits " + excess);
+        check_rays_file_fits(args.rays, bytes_per_ray, 0.0, "with their hits", args.limits);
     }
     cfg.width = args.width;
     cfg.height = args.height;

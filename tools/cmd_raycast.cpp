@@ -89,21 +89,10 @@ int run_raycast(const RaycastArgs& args) {
     const Scene scene = load_scene(args.scene, args.limits);
     const std::vector<Triangle> triangles = scene.triangles();
     const double load_ms = ms_since(start);
-    {
-        // The rays, their answers and the scene's build must fit before the file is read.
-        std::error_code ec;
-        const std::uintmax_t file_bytes = std::filesystem::file_size(args.rays, ec);
-        if (!ec) {
-            const double records = double(file_bytes / sizeof(Ray));
-            const std::string excess = memory_excess(
-                records * double(sizeof(Ray) + sizeof(Hit)) +
-                    double(triangles.size()) * double(ImportLimits::bytes_per_triangle),
-                args.limits);
-            if (!excess.empty())
-                throw IoError(args.rays + ": " + std::to_string(file_bytes / sizeof(Ray)) +
-                              " rays with their hits and the scene " + excess);
-        }
-    }
+    // The rays, their answers and the scene's build must fit before the file is read.
+    check_rays_file_fits(args.rays, double(sizeof(Ray) + sizeof(Hit)),
+                         double(triangles.size()) * double(ImportLimits::bytes_per_triangle),
+                         "with their hits and the scene", args.limits);
     start = std::chrono::steady_clock::now();
     const std::vector<Ray> rays = read_rays(args.rays);
     const double read_ms = ms_since(start);

@@ -149,10 +149,7 @@ void check_triangle_budget(const std::string& file, std::uint64_t triangles, con
 
 }  // namespace io_detail
 
-std::uint64_t ImportLimits::physical_memory() {
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && page_size > 0 ? std::uint64_t(pages) * std::uint64_t(page_size) : std::uint64_t(64) << 30;
-}
+std::uint64_t ImportLimits::physical_memory() { return physical_memory_bytes(); }
 
 Scene load_scene(const std::string& path, const ImportLimits& limits) {
     std::error_code ec;

@@ -18,11 +18,6 @@ namespace boxwood::render {
 
 namespace {
 constexpr double bytes_per_pixel = 3 * 4 + 4 + 1 + 3 + 3 * 4;  // film, variance, done flag, PNG, EXR planes
-
-double physical_memory_bytes() {
-    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && page > 0 ? double(pages) * double(page) : 64.0 * (1ull << 30);
-}
 }  // namespace
 
 void RenderOptions::validate() const {
@@ -44,7 +39,7 @@ void RenderOptions::validate() const {
                                   "progressive one (random, halton, sobol, r2)");
     }
     const double need = double(width) * double(height) * bytes_per_pixel;
-    const double have = max_memory > 0 ? double(max_memory) : physical_memory_bytes();
+    const double have = max_memory > 0 ? double(max_memory) : double(physical_memory_bytes());
     if (width > (1 << 20) || height > (1 << 20))
         throw InvalidArgument("--width " + std::to_string(width) + " --height " + std::to_string(height) +
                               ": at most 1048576 pixels a side");

@@ -214,14 +214,17 @@ TEST(CliBadInput, DegenerateTriangleIsCountedNotAnError) {
     }
 }
 
+/// Every subcommand that reads a scene, on `scene`, with its outputs and a one-ray rays file in `dir`.
+std::vector<std::string> scene_commands(const std::string& scene, const std::string& dir) {
+    write_rays_file(dir + "/one.rays", {Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity}});
+    return {"stats " + scene, "render " + scene + " -o " + quoted(dir + "/x.png") + " --width 8 --height 8",
+            "raycast " + scene + " --rays " + quoted(dir + "/one.rays") + " --out " + quoted(dir + "/x.hits"),
+            "bench " + scene + " --build-only"};
+}
+
 TEST(CliBadInput, TriangleCapRefusesTheSceneInEveryCommand) {
     const std::string bunny = quoted(scene_path("stanford_bunny.obj"));
-    const std::string dir = temp_dir("cli_triangle_cap");
-    write_rays_file(dir + "/one.rays", {Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity}});
-    for (const std::string& args :
-         {"stats " + bunny, "render " + bunny + " -o " + quoted(dir + "/x.png") + " --width 8 --height 8",
-          "raycast " + bunny + " --rays " + quoted(dir + "/one.rays") + " --out " + quoted(dir + "/x.hits"),
-          "bench " + bunny + " --build-only"}) {
+    for (const std::string& args : scene_commands(bunny, temp_dir("cli_triangle_cap"))) {
         SCOPED_TRACE(args);
         const CliResult r = run_cli(args + " --max-triangles 69450");
         EXPECT_EQ(r.status, 1) << r.err;
@@ -236,12 +239,8 @@ TEST(CliBadInput, TriangleCapRefusesTheSceneInEveryCommand) {
 TEST(CliBadInput, MemoryCapRefusesScenesRaysAndImagesThatWouldNotFit) {
     const std::string bunny = quoted(scene_path("stanford_bunny.obj"));
     const std::string dir = temp_dir("cli_memory_cap");
-    write_rays_file(dir + "/one.rays", {Ray{{0, 0, 1}, 0, {0, 0, -1}, infinity}});
     // The bunny's 69451 triangles need about 19.9 MiB at 300 bytes each.
-    for (const std::string& args :
-         {"stats " + bunny, "render " + bunny + " -o " + quoted(dir + "/x.png") + " --width 8 --height 8",
-          "raycast " + bunny + " --rays " + quoted(dir + "/one.rays") + " --out " + quoted(dir + "/x.hits"),
-          "bench " + bunny + " --build-only"}) {
+    for (const std::string& args : scene_commands(bunny, dir)) {
         SCOPED_TRACE(args);
         const CliResult r = run_cli(args + " --max-memory 16M");
         EXPECT_EQ(r.status, 1) << r.err;

@@ -8,7 +8,15 @@
 #include <optional>
 #include <string>
 
+#include <unistd.h>
+
 namespace boxwood {
+
+/// This machine's physical memory in bytes (64 GiB when the system does not say).
+inline std::uint64_t physical_memory_bytes() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : std::uint64_t(64) << 30;
+}
 
 /// "12 bytes", "3.4 KiB", "512.0 MiB", "23.5 GiB" (powers of 1024).
 inline std::string format_bytes(double bytes) {
