@@ -22,4 +22,12 @@ add_library(boxwood_accel STATIC
   bvh/wide/packet_avx512.cpp
 )
 target_include_directories(boxwood_accel PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bvh)
+if(BOXWOOD_SANITIZE)
+  # UBSan's pointer-overflow check is left out of the wide kernels only: with it clang spent 105 s
+  # more on these six files (packet_scalar.cpp 103 s instead of 21 s: the checks on every lane
+  # loop of ScalarLanes), a fifth of the sanitizer build. ASan still checks every access they make.
+  set_source_files_properties(bvh/wide/kernels_scalar.cpp bvh/wide/kernels_avx2.cpp bvh/wide/kernels_avx512.cpp
+    bvh/wide/packet_scalar.cpp bvh/wide/packet_avx2.cpp bvh/wide/packet_avx512.cpp
+    PROPERTIES COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
+endif()
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)
