@@ -55,7 +55,9 @@ void check_kills_leave_whole_files(const std::vector<std::string>& args, const s
     const fs::path dir = fs::path(out).parent_path();
     const std::string name = fs::path(out).filename().string();
     int killed_early = 0, finished = 0;
-    const int trials = 14;
+    // Fewer kills under sanitizers, where each run is several times longer (the delays still
+    // spread over the whole run).
+    const int trials = test::sanitized_build ? 8 : 14;
     for (int k = 0; k < trials; ++k) {
         test::write_file(out, previous);
         const double delay = full_seconds * 1.2 * k / (trials - 1);

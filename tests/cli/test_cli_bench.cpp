@@ -139,8 +139,13 @@ TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
 }
 
 TEST(CliBench, BunnyWithBruteForceSampled) {
-    const nlohmann::json j =
-        bench_json(quoted(scene_path("stanford_bunny.obj")) + " --vs embree --accel all --variants none" + tiny);
+    // Under sanitizers the BVH and brute force only, on 100 checked rays: each structure's build on
+    // the bunny and the brute-force answers for the checked rays took most of its 23 s there.
+    const std::string accels = test::sanitized_build ? " --accel brute,bvh" : " --accel all";
+    std::string options = tiny;
+    if (test::sanitized_build) options.replace(options.find("--check-rays 300"), 16, "--check-rays 100");
+    const nlohmann::json j = bench_json(quoted(scene_path("stanford_bunny.obj")) + " --vs embree --variants none" +
+                                        accels + options);
     expect_report(j);
     EXPECT_EQ(j["triangles"], 69451);
     bool brute = false;

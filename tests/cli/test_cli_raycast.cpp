@@ -11,7 +11,8 @@
 namespace boxwood::test {
 namespace {
 
-constexpr int width = 64, height = 48;
+// A quarter of the rays under sanitizers: brute force on the bunny is the slow part there.
+constexpr int width = test::sanitized_build ? 32 : 64, height = test::sanitized_build ? 24 : 48;
 
 /// The bunny's camera from ../shared/scenes/cameras.json.
 std::vector<Ray> bunny_rays() {

@@ -54,7 +54,9 @@ TEST(CliSpace, StatsJsonForGridAndOctree) {
 
 TEST(CliSpace, RaycastAgreesWithBruteForce) {
     const std::string dir = temp_dir("cli_space");
-    std::vector<Ray> rays = camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, {0, 1, 0}, 40.0f, 48, 36);
+    // A quarter of the rays under sanitizers, where brute force on the bunny is slow.
+    const int w = sanitized_build ? 24 : 48, h = sanitized_build ? 18 : 36;
+    std::vector<Ray> rays = camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, {0, 1, 0}, 40.0f, w, h);
     write_rays_file(dir + "/in.rays", rays);
     const CliResult ref = run_cli("raycast " + bunny() + " --rays " + quoted(dir + "/in.rays") + " --out " +
                                   quoted(dir + "/brute.hits") + " --accel brute -q");

@@ -51,8 +51,10 @@ TEST(CliSpaceSubdivision, StatsTable) {
 TEST(CliSpaceSubdivision, RaycastMatchesBruteForce) {
     const std::string dir = temp_dir("cli_space_subdivision");
     const std::string rays = dir + "/bunny.rays";
+    // A quarter of the rays under sanitizers, where brute force on the bunny is slow.
+    const int w = sanitized_build ? 24 : 48, h = sanitized_build ? 16 : 32;
     write_rays_file(rays, camera_rays({-0.0169f, 0.13f, 0.26f}, {-0.0169f, 0.105f, -0.0016f}, {0.0f, 1.0f, 0.0f},
-                                      40.0f, 48, 32));
+                                      40.0f, w, h));
     const std::string bunny = quoted(scene_path("stanford_bunny.obj"));
     auto run = [&](const std::string& accel, const std::string& out, const std::string& extra) {
         const CliResult r = run_cli("raycast " + bunny + " --rays " + quoted(rays) + " --out " + quoted(out) +
@@ -62,7 +64,7 @@ TEST(CliSpaceSubdivision, RaycastMatchesBruteForce) {
     };
     const std::string brute_hits = run("brute", dir + "/brute.hits", "");
     const std::string brute_occ = run("brute", dir + "/brute.occ", "--any-hit");
-    ASSERT_EQ(brute_hits.size(), 48u * 32u * 16u);
+    ASSERT_EQ(brute_hits.size(), std::size_t(w) * std::size_t(h) * 16u);
     for (const char* accel : {"kdtree", "bih"}) {
         SCOPED_TRACE(accel);
         EXPECT_EQ(run(accel, dir + "/" + accel + ".hits", ""), brute_hits);

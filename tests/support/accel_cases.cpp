@@ -421,8 +421,13 @@ const Reference& reference(std::size_t case_index, TriangleTest test) {
     for (const Ray& r : c.rays) {
         ref.hits.push_back(brute.intersect(r));
         ref.occluded.push_back(brute.occluded(r));
+        // A miss keeps its tmax: the same query as above (a third of brute force's time on misses).
+        if (!ref.hits.back().is_hit()) {
+            ref.occluded_short.push_back(ref.occluded.back());
+            continue;
+        }
         Ray shorter = r;
-        if (ref.hits.back().is_hit()) shorter.tmax = just_short_of(ref.hits.back().t);
+        shorter.tmax = just_short_of(ref.hits.back().t);
         ref.occluded_short.push_back(brute.occluded(shorter));
     }
     return cache[key] = std::move(ref);
