@@ -15,7 +15,11 @@
 namespace boxwood::test {
 namespace {
 
-const char* tiny = " --width 64 --height 48 --reps 1 --warmup 0 --check-rays 300 --threads 1,2 -q";
+std::string tiny_options(int check_rays) {
+    return " --width 64 --height 48 --reps 1 --warmup 0 --check-rays " + std::to_string(check_rays) +
+           " --threads 1,2 -q";
+}
+const std::string tiny = tiny_options(300);
 
 nlohmann::json bench_json(const std::string& args) {
     const CliResult r = run_cli("bench " + args + " --json");
@@ -142,10 +146,8 @@ TEST(CliBench, BunnyWithBruteForceSampled) {
     // Under sanitizers the BVH and brute force only, on 100 checked rays: each structure's build on
     // the bunny and the brute-force answers for the checked rays took most of its 23 s there.
     const std::string accels = test::sanitized_build ? " --accel brute,bvh" : " --accel all";
-    std::string options = tiny;
-    if (test::sanitized_build) options.replace(options.find("--check-rays 300"), 16, "--check-rays 100");
     const nlohmann::json j = bench_json(quoted(scene_path("stanford_bunny.obj")) + " --vs embree --variants none" +
-                                        accels + options);
+                                        accels + tiny_options(test::sanitized_build ? 100 : 300));
     expect_report(j);
     EXPECT_EQ(j["triangles"], 69451);
     bool brute = false;

@@ -421,7 +421,7 @@ const Reference& reference(std::size_t case_index, TriangleTest test) {
     for (const Ray& r : c.rays) {
         ref.hits.push_back(brute.intersect(r));
         ref.occluded.push_back(brute.occluded(r));
-        // A miss keeps its tmax: the same query as above (a third of brute force's time on misses).
+        // A miss keeps its tmax: the same query as above, so one full scan fewer per miss.
         if (!ref.hits.back().is_hit()) {
             ref.occluded_short.push_back(ref.occluded.back());
             continue;
