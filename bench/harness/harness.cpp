@@ -279,7 +279,7 @@ Json run_bench(const BenchConfig& cfg) {
         brute_subsets.push_back(std::move(sub));
     }
     if (std::find(cfg.accels.begin(), cfg.accels.end(), "brute") != cfg.accels.end() && !workloads.empty())
-        notes.push_back("brute force is O(triangles) per ray: it is timed on " +
+        notes.push_back("(*) brute force is O(triangles) per ray: it is timed on " +
                         std::to_string(brute_subsets.front().rays.size()) +
                         " evenly spaced rays per workload (at most " + std::to_string(cfg.brute_budget) +
                         " triangle tests per pass); its agreement is over those rays");
@@ -411,6 +411,14 @@ Json run_bench(const BenchConfig& cfg) {
         // system runs once (interleaved, so drift and turbo affect all rows alike).
         for (std::size_t w = 0; w < workloads.size(); ++w) {
             const Workload& full = workloads[w];
+            if (full.rays.empty()) {
+                // No primary ray hit the scene: there are no diffuse or shadow rays. A rate of
+                // 0 rays over no time would be a made-up number, so the workload is absent.
+                const std::string why = "workload " + full.name + " has no rays (no primary ray hit the scene): not timed";
+                progress(cfg, why);
+                if (std::find(notes.begin(), notes.end(), Json(why)) == notes.end()) notes.push_back(why);
+                continue;
+            }
             std::vector<std::size_t> active;
             for (std::size_t k = 0; k < systems.size(); ++k)
                 if (systems[k]->supports(full) && correct[k][w]) active.push_back(k);

@@ -135,7 +135,7 @@ void print_table(const Json& report) {
     std::printf("\nMrays/s per workload; x<workload> = ratio to embree's single-ray row at the same thread count;\n"
                 "n/tri = mean nodes visited / triangles tested per ray (counting pass, closest hit);\n"
                 "check = against brute force on a sample, then the lowest agreement with the reference row.\n");
-    for (const auto& note : report["notes"]) std::printf("note (*): %s\n", note.get<std::string>().c_str());
+    for (const auto& note : report["notes"]) std::printf("note: %s\n", note.get<std::string>().c_str());
 }
 
 }  // namespace boxwood::bench

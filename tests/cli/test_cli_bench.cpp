@@ -193,6 +193,28 @@ TEST(CliBench, RayFileIsWorkloadFile) {
     }
 }
 
+// A camera looking away from the scene: every primary ray misses, so there are no diffuse or
+// shadow rays. Those workloads are not timed (no made-up 0 Mrays/s, no 0/0 ratio printed as nan).
+TEST(CliBench, CameraLookingAwayTimesOnlyPrimaryRays) {
+    const std::string args = quoted(scene_path("suzanne.obj")) + " --eye 0,0,50 --target 0,0,60 --vs embree --variants none" + tiny;
+    const nlohmann::json j = bench_json(args);
+    EXPECT_EQ(j["workloads"]["diffuse"]["rays"], 0);
+    EXPECT_EQ(j["workloads"]["shadow"]["rays"], 0);
+    bool noted = false;
+    for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("diffuse has no rays") != std::string::npos;
+    EXPECT_TRUE(noted) << j["notes"].dump();
+    for (const auto& row : j["results"]) {
+        SCOPED_TRACE(row.dump());
+        EXPECT_FALSE(row["mrays_per_s"].contains("diffuse"));
+        EXPECT_FALSE(row["mrays_per_s"].contains("shadow"));
+        EXPECT_TRUE(row["mrays_per_s"].contains("primary"));
+        if (row.contains("ratio_to_embree")) EXPECT_FALSE(row["ratio_to_embree"].contains("shadow"));
+    }
+    const CliResult table = run_cli("bench " + args);
+    ASSERT_EQ(table.status, 0) << table.err;
+    EXPECT_EQ(table.out.find("nan"), std::string::npos) << table.out;
+}
+
 TEST(CliBench, SyntheticBuildOnly) {
     const nlohmann::json j = bench_json("--synthetic 2000 --build-only --builder all --variants none --vs embree"
                                         " --threads 1 -q");
