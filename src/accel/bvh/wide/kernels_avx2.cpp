@@ -20,21 +20,23 @@ struct Avx2NodeTest;
 template <>
 struct Avx2NodeTest<8> {
     static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf_watertight(
-        const TriBlock4* blocks, std::uint32_t count, const Ray& ray, const WatertightRay& w, const auto& rd,
-        const Triangle* tris, float& best_t, Hit& hit) {
-        return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
+    template <bool AnyHit, TriangleTest Test>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
+                                                                      const Ray& ray, const TriangleTester<Test>& tester,
+                                                                      const auto& rd, const Triangle* tris,
+                                                                      float& best_t, Hit& hit) {
+        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
     }
     /// As the AVX-512 test: lo and hi rows at fixed offsets, each with the reciprocal of its
     /// plane's role for this ray, and a blend on the direction's sign picks near and far.
+    template <TriangleTest Test>
     struct RayData {
         __m256 org[3], inv_lo[3], inv_hi[3];
         __m256 hi_is_near[3];  ///< all bits set when RayBoxPrecomp::negative (1 / dir's sign bit, -0.0 included)
-        WatertightRay4 tri;
+        LeafRay4<Test> tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
-                                                           const WatertightRay& w)
-            : tri(ray, w) {
+                                                           const TriangleTester<Test>& tester)
+            : tri(ray, tester) {
             for (int a = 0; a < 3; ++a) {
                 const bool negative = b.box.negative[a];
                 org[a] = _mm256_set1_ps(b.box.org[a]);
@@ -44,7 +46,7 @@ struct Avx2NodeTest<8> {
             }
         }
     };
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const RayData& r,
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
         for (int a = 0; a < 3; ++a) {
@@ -65,19 +67,21 @@ struct Avx2NodeTest<8> {
 template <>
 struct Avx2NodeTest<4> {
     static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf_watertight(
-        const TriBlock4* blocks, std::uint32_t count, const Ray& ray, const WatertightRay& w, const auto& rd,
-        const Triangle* tris, float& best_t, Hit& hit) {
-        return leaf_watertight4<AnyHit>(blocks, count, ray, w, rd.tri, tris, best_t, hit);
+    template <bool AnyHit, TriangleTest Test>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
+                                                                      const Ray& ray, const TriangleTester<Test>& tester,
+                                                                      const auto& rd, const Triangle* tris,
+                                                                      float& best_t, Hit& hit) {
+        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
     }
+    template <TriangleTest Test>
     struct RayData {
         __m128 org[3], inv_near[3], inv_far[3];
         int near_row[3], far_row[3];
-        WatertightRay4 tri;
+        LeafRay4<Test> tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
-                                                           const WatertightRay& w)
-            : tri(ray, w) {
+                                                           const TriangleTester<Test>& tester)
+            : tri(ray, tester) {
             for (int a = 0; a < 3; ++a) {
                 org[a] = _mm_set1_ps(b.box.org[a]);
                 inv_near[a] = _mm_set1_ps(b.box.inv_dir_near[a]);
@@ -87,7 +91,7 @@ struct Avx2NodeTest<4> {
             }
         }
     };
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<4>& node, const RayData& r,
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<4>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m128 t0 = _mm_set1_ps(tmin), t1 = _mm_set1_ps(infinity);
         for (int a = 0; a < 3; ++a) {

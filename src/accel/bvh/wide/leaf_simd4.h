@@ -9,7 +9,8 @@
 /// u and v are bit-identical to it. Lanes with an edge function exactly 0 or a sum that is not
 /// finite go to the scalar test itself. Hits are folded in with keep_closest (t <= closest so
 /// far; ties to the lowest prim), whose result does not depend on the order of the lanes.
-/// Include after defining BOXWOOD_WIDE_TARGET (an ISA with AVX at least).
+/// Also the 4-lane Moller-Trumbore test (leaf_moller4), and leaf_simd4(), which picks the one
+/// of the ray's triangle test. Include after defining BOXWOOD_WIDE_TARGET (an ISA with AVX at least).
 #include <immintrin.h>
 
 #include "../../closest_hit.h"
@@ -165,6 +166,113 @@ template <bool AnyHit>
         }
     }
     return false;
+}
+
+/// Per-ray constants of the 4-lane Moller-Trumbore test.
+struct MollerRay4 {
+    __m128 org[3], dir[3], tmin;
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET explicit MollerRay4(const Ray& ray) : tmin(_mm_set1_ps(ray.tmin)) {
+        for (int a = 0; a < 3; ++a) {
+            org[a] = _mm_set1_ps(ray.org[a]);
+            dir[a] = _mm_set1_ps(ray.dir[a]);
+        }
+    }
+};
+
+/// intersect_moller_trumbore (intersect_triangle.h) on the four lanes of each block of a leaf:
+/// per lane the same IEEE operations in the same order (e1, e2, pvec = dir x e2, det, 1 / det,
+/// u, qvec = tvec x e1, v, t; SSE mul/sub/add never fuse), so a lane passes exactly when the
+/// scalar test accepts its triangle, with the same t, u and v. All lanes of a block are tested
+/// against the closest hit at the block's start, then folded in with keep_closest (t <= closest
+/// so far; ties to the lowest prim), which gives the scalar loop's answer in any lane order.
+template <bool AnyHit>
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_moller4(const TriBlock4* blocks, std::uint32_t count,
+                                                                   const MollerRay4& r, float& best_t, Hit& hit) {
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    const __m128 sign = _mm_set1_ps(-0.0f), inf = _mm_set1_ps(infinity);
+    for (std::uint32_t base = 0; base < count; base += 4) {
+        const TriBlock4& b = blocks[base / 4];
+        const unsigned valid = count - base >= 4 ? 0xFu : (1u << (count - base)) - 1u;
+        const __m128 p0x = _mm_load_ps(b.p[0]), p0y = _mm_load_ps(b.p[1]), p0z = _mm_load_ps(b.p[2]);
+        const __m128 e1x = _mm_sub_ps(_mm_load_ps(b.p[3]), p0x), e1y = _mm_sub_ps(_mm_load_ps(b.p[4]), p0y),
+                     e1z = _mm_sub_ps(_mm_load_ps(b.p[5]), p0z);
+        const __m128 e2x = _mm_sub_ps(_mm_load_ps(b.p[6]), p0x), e2y = _mm_sub_ps(_mm_load_ps(b.p[7]), p0y),
+                     e2z = _mm_sub_ps(_mm_load_ps(b.p[8]), p0z);
+        // pvec = cross(dir, e2)
+        const __m128 pvx = _mm_sub_ps(_mm_mul_ps(r.dir[1], e2z), _mm_mul_ps(r.dir[2], e2y));
+        const __m128 pvy = _mm_sub_ps(_mm_mul_ps(r.dir[2], e2x), _mm_mul_ps(r.dir[0], e2z));
+        const __m128 pvz = _mm_sub_ps(_mm_mul_ps(r.dir[0], e2y), _mm_mul_ps(r.dir[1], e2x));
+        const __m128 det =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(e1x, pvx), _mm_mul_ps(e1y, pvy)), _mm_mul_ps(e1z, pvz));
+        // det != 0 and finite (NaN fails both).
+        const __m128 det_ok = _mm_and_ps(_mm_cmp_ps(det, zero, _CMP_NEQ_OQ),
+                                         _mm_cmp_ps(_mm_andnot_ps(sign, det), inf, _CMP_LT_OQ));
+        if ((unsigned(_mm_movemask_ps(det_ok)) & valid) == 0) continue;
+        const __m128 inv_det = _mm_div_ps(one, det);
+        const __m128 tvx = _mm_sub_ps(r.org[0], p0x), tvy = _mm_sub_ps(r.org[1], p0y),
+                     tvz = _mm_sub_ps(r.org[2], p0z);
+        const __m128 u = _mm_mul_ps(
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(tvx, pvx), _mm_mul_ps(tvy, pvy)), _mm_mul_ps(tvz, pvz)), inv_det);
+        const __m128 u_ok = _mm_and_ps(_mm_cmp_ps(u, zero, _CMP_GE_OQ), _mm_cmp_ps(u, one, _CMP_LE_OQ));
+        // qvec = cross(tvec, e1)
+        const __m128 qvx = _mm_sub_ps(_mm_mul_ps(tvy, e1z), _mm_mul_ps(tvz, e1y));
+        const __m128 qvy = _mm_sub_ps(_mm_mul_ps(tvz, e1x), _mm_mul_ps(tvx, e1z));
+        const __m128 qvz = _mm_sub_ps(_mm_mul_ps(tvx, e1y), _mm_mul_ps(tvy, e1x));
+        const __m128 v = _mm_mul_ps(
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(r.dir[0], qvx), _mm_mul_ps(r.dir[1], qvy)), _mm_mul_ps(r.dir[2], qvz)),
+            inv_det);
+        const __m128 v_ok = _mm_and_ps(_mm_cmp_ps(v, zero, _CMP_GE_OQ), _mm_cmp_ps(_mm_add_ps(u, v), one, _CMP_LE_OQ));
+        const __m128 t = _mm_mul_ps(
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(e2x, qvx), _mm_mul_ps(e2y, qvy)), _mm_mul_ps(e2z, qvz)), inv_det);
+        const __m128 t_ok =
+            _mm_and_ps(_mm_and_ps(_mm_cmp_ps(t, r.tmin, _CMP_GE_OQ), _mm_cmp_ps(t, _mm_set1_ps(best_t), _CMP_LE_OQ)),
+                       _mm_cmp_ps(_mm_andnot_ps(sign, t), inf, _CMP_LT_OQ));
+        const unsigned m =
+            valid & unsigned(_mm_movemask_ps(_mm_and_ps(_mm_and_ps(det_ok, u_ok), _mm_and_ps(v_ok, t_ok))));
+        if (m == 0) continue;
+        if constexpr (AnyHit) return true;
+        alignas(16) float tl[4], ul[4], vl[4];
+        _mm_store_ps(tl, t);
+        _mm_store_ps(ul, u);
+        _mm_store_ps(vl, v);
+        for (unsigned k = m; k != 0; k &= k - 1) {
+            const int lane = __builtin_ctz(k);
+            if (tl[lane] <= best_t) keep_closest(TriangleHit{tl[lane], ul[lane], vl[lane]}, b.prim[lane], best_t, hit);
+        }
+    }
+    return false;
+}
+
+/// The SIMD leaves' per-ray constants for each triangle test.
+template <TriangleTest Test>
+struct LeafRay4;
+template <>
+struct LeafRay4<TriangleTest::watertight> : WatertightRay4 {
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET LeafRay4(const Ray& ray,
+                                                        const TriangleTester<TriangleTest::watertight>& t)
+        : WatertightRay4(ray, t.w) {}
+};
+template <>
+struct LeafRay4<TriangleTest::moller_trumbore> : MollerRay4 {
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET LeafRay4(const Ray& ray,
+                                                        const TriangleTester<TriangleTest::moller_trumbore>&)
+        : MollerRay4(ray) {}
+};
+
+/// A leaf of `count` triangles in blocks[0 .. ceil(count / 4)) with the tester's test.
+template <bool AnyHit>
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_simd4(
+    const TriBlock4* blocks, std::uint32_t count, const Ray& ray,
+    const TriangleTester<TriangleTest::watertight>& tester, const LeafRay4<TriangleTest::watertight>& r,
+    const Triangle* tris, float& best_t, Hit& hit) {
+    return leaf_watertight4<AnyHit>(blocks, count, ray, tester.w, r, tris, best_t, hit);
+}
+template <bool AnyHit>
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_simd4(
+    const TriBlock4* blocks, std::uint32_t count, const Ray&,
+    const TriangleTester<TriangleTest::moller_trumbore>&, const LeafRay4<TriangleTest::moller_trumbore>& r,
+    const Triangle*, float& best_t, Hit& hit) {
+    return leaf_moller4<AnyHit>(blocks, count, r, best_t, hit);
 }
 
 }  // namespace

@@ -10,8 +10,9 @@
 /// intersect_box() in ray_box.h (same conservative reciprocals, same max/min order), so it
 /// visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
 /// two halves as in the binary kernel (forward_half_needed); leaves use the binary kernel's scalar
-/// triangle loop (ties to the lowest primitive id); a pushed child is skipped only when its
-/// entry is > the closest hit, as in the binary kernel.
+/// triangle loop, or (SIMD node tests) the 4-lane twins of the scalar triangle tests in
+/// leaf_simd4.h, bit-identical per lane (ties to the lowest primitive id either way); a pushed
+/// child is skipped only when its entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
 #include <utility>
 
@@ -46,12 +47,14 @@ struct WideRayBase {
 template <int W>
 struct ScalarNodeTest {
     static constexpr bool block_leaves = false;  ///< leaves reference triangles(), tested one by one
+    template <TriangleTest Test>
     struct RayData {
         WideRayBase base;
-        RayData(const WideRayBase& b, const Ray&, const WatertightRay&) : base(b) {}
+        RayData(const WideRayBase& b, const Ray&, const TriangleTester<Test>&) : base(b) {}
     };
     /// Bit i set when child i's box is hit within [tmin, tmax]; t_entry[i] its entry.
-    [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RayData& rd, float tmin,
+    template <class RD>
+    [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RD& rd, float tmin,
                                                       float tmax, float* t_entry) {
         const RayBoxPrecomp& r = rd.base.box;
         unsigned mask = 0;
@@ -71,17 +74,10 @@ struct ScalarNodeTest {
     }
 };
 
-/// The watertight test's per-ray shear, which the SIMD leaves share with the scalar tester
-/// (computed once per ray: it costs six divisions).
-inline const WatertightRay& watertight_ray(const TriangleTester<TriangleTest::watertight>& t, const Ray&) {
-    return t.w;
-}
-inline WatertightRay watertight_ray(const TriangleTester<TriangleTest::moller_trumbore>&, const Ray& ray) {
-    return WatertightRay(ray);
-}
-
 template <int W, class NodeTest, TriangleTest Test>
 struct WideKernels {
+    /// The node test's per-ray data, with the SIMD leaves' per-ray constants for Test.
+    using RayData = typename NodeTest::template RayData<Test>;
     struct Entry {
         std::uint32_t ref;    ///< node index (count == 0) or first triangle of a leaf
         std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
@@ -89,23 +85,18 @@ struct WideKernels {
     };
 
     /// A leaf's `count` triangles at `ref` (a triangle index, or a block index with
-    /// NodeTest::block_leaves): the SIMD watertight test on blocks where the node test has
-    /// one, else the scalar loop of the binary kernel.
+    /// NodeTest::block_leaves): the node test's SIMD triangle test on blocks where it has one
+    /// (leaf_simd4.h), else the scalar loop of the binary kernel.
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
-        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, const Ray& ray,
-        const typename NodeTest::RayData& rd, const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
+        const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, const Ray& ray, const RayData& rd,
+        const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
         const Triangle* tris = bvh.triangles().data();
-        const std::uint32_t* prim_ids = bvh.prim_ids().data();
         if constexpr (NodeTest::block_leaves) {
-            const TriBlock4* blocks = bvh.blocks() + ref;
-            if constexpr (Test == TriangleTest::watertight)
-                return NodeTest::template leaf_watertight<AnyHit>(blocks, count, ray, tester.w, rd, tris, best_t, hit);
-            else  // a leaf's triangles are consecutive in triangles(): the scalar loop from the first
-                return intersect_triangles<Test, AnyHit>(tris, prim_ids, blocks[0].tri[0], count, ray, tester, best_t,
-                                                         hit);
+            return NodeTest::template leaf<AnyHit>(bvh.blocks() + ref, count, ray, tester, rd, tris, best_t, hit);
         } else {
-            return intersect_triangles<Test, AnyHit>(tris, prim_ids, ref, count, ray, tester, best_t, hit);
+            return intersect_triangles<Test, AnyHit>(tris, bvh.prim_ids().data(), ref, count, ray, tester, best_t,
+                                                     hit);
         }
     }
 
@@ -113,7 +104,7 @@ struct WideKernels {
     /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
     template <bool AnyHit, bool Count>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk(const WideBvh& bvh, const Ray& ray,
-                                                                      const typename NodeTest::RayData& rd,
+                                                                      const RayData& rd,
                                                                       const TriangleTester<Test>& tester,
                                                                       float box_tmin, float& best_t_io, Hit& hit_io,
                                                                       TraversalCounters* counters) {
@@ -220,7 +211,7 @@ struct WideKernels {
                                                                float box_tmin, const TriangleTester<Test>& tester,
                                                                float& best_t, Hit& hit, TraversalCounters* counters) {
         const WideRayBase base(ray, half);
-        const typename NodeTest::RayData rd(base, ray, watertight_ray(tester, ray));
+        const RayData rd(base, ray, tester);
         return walk<AnyHit, Count>(bvh, ray, rd, tester, box_tmin, best_t, hit, counters);
     }
 
@@ -234,7 +225,7 @@ struct WideKernels {
         bool found;
         if (!(ray.tmin < 0.0f)) [[likely]] {  // nearly every ray: one forward walk
             const WideRayBase base(ray, RayHalf::forward);
-            const typename NodeTest::RayData rd(base, ray, watertight_ray(tester, ray));
+            const RayData rd(base, ray, tester);
             found = walk<AnyHit, Count>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters);
         } else {
             // tmin < 0: the backward half, then the forward half from 0 (ray_box.h, traverse.h).
