@@ -100,6 +100,16 @@ struct WideKernels {
         }
     }
 
+    /// Whether a child entered at `a` is visited before one entered at `b`. Closest hit: the
+    /// nearer first, so the closest hit culls the rest early. Any hit: the farther first. A
+    /// shadow or ambient-occlusion ray starts on a surface, which the nearest boxes hold and
+    /// which cannot occlude it; what does lies farther along. (Bunny and Sibenik shadow rays,
+    /// 1 thread: 1.3x and 1.4x faster than nearest first or child order.)
+    template <bool AnyHit>
+    [[gnu::always_inline]] static bool visit_first(float a, float b) {
+        return AnyHit ? a > b : a < b;
+    }
+
     /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
     /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
     template <bool AnyHit, bool Count>
@@ -129,29 +139,25 @@ struct WideKernels {
                 if ((mask & (mask - 1)) == 0) {
                     first = __builtin_ctz(mask);
                 } else if (__builtin_popcount(mask) == 2) {
-                    // The common case of two: push the farther (the later child on ties).
-                    int near = __builtin_ctz(mask), far = __builtin_ctz(mask & (mask - 1));
-                    if constexpr (!AnyHit) {
-                        if (t_entry[far] < t_entry[near]) std::swap(near, far);
-                    }
-                    stack[top++] = Entry{node.child[far], node.count[far], t_entry[far]};
-                    prefetch_child<W>(bvh, node.child[far], node.count[far], NodeTest::block_leaves);
-                    first = near;
+                    // The common case of two: push the one visited second (the later child on ties).
+                    int now = __builtin_ctz(mask), later = __builtin_ctz(mask & (mask - 1));
+                    if (visit_first<AnyHit>(t_entry[later], t_entry[now])) std::swap(now, later);
+                    stack[top++] = Entry{node.child[later], node.count[later], t_entry[later]};
+                    prefetch_child<W>(bvh, node.child[later], node.count[later], NodeTest::block_leaves);
+                    first = now;
                 } else {
-                    // Several children hit: order them near to far (stable on ties), push all
-                    // but the nearest (farthest first, so the nearest pops first).
+                    // Several children hit: sort them in visit order (stable on ties), push all
+                    // but the first (the last first, so the first pops next).
                     int idx[W];
                     float tv[W];
                     int n = 0;
                     for (unsigned m = mask; m != 0; m &= m - 1) {
                         const int i = __builtin_ctz(m);
                         int k = n++;
-                        if constexpr (!AnyHit) {
-                            while (k > 0 && tv[k - 1] > t_entry[i]) {
-                                tv[k] = tv[k - 1];
-                                idx[k] = idx[k - 1];
-                                --k;
-                            }
+                        while (k > 0 && visit_first<AnyHit>(t_entry[i], tv[k - 1])) {
+                            tv[k] = tv[k - 1];
+                            idx[k] = idx[k - 1];
+                            --k;
                         }
                         tv[k] = t_entry[i];
                         idx[k] = i;
