@@ -289,10 +289,16 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
                 std::size_t& triangles) {
     std::size_t pos = header.body_offset, line = header.body_line;
     const std::size_t size = data.size();
+    // Lines end at "\n", "\r\n" or a lone "\r", as assimp reads them: it takes one record per line,
+    // so a record that a lone "\r" splits would shift every later value by one for assimp (a
+    // vertex coordinate read as a face's list count made it allocate 32 GiB; found by fuzz_ply).
+    auto line_end_at = [&](std::size_t i) {
+        return data[i] == '\n' || (data[i] == '\r' && (i + 1 >= size || data[i + 1] != '\n'));
+    };
     // Next whitespace-separated token, tracking its line number.
     auto next = [&](std::string_view& token, std::size_t& token_line) -> bool {
         while (pos < size && (data[pos] == ' ' || data[pos] == '\t' || data[pos] == '\r' || data[pos] == '\n')) {
-            if (data[pos] == '\n') ++line;
+            if (line_end_at(pos)) ++line;
             ++pos;
         }
         if (pos >= size) return false;
@@ -354,8 +360,8 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
             (void)is_vertex;
             // Anything left on the record's line is a value the header did not declare.
             std::size_t probe = pos;
-            while (probe < size && (data[probe] == ' ' || data[probe] == '\t' || data[probe] == '\r')) ++probe;
-            if (record_line != 0 && probe < size && data[probe] != '\n')
+            while (probe < size && (data[probe] == ' ' || data[probe] == '\t')) ++probe;
+            if (record_line != 0 && probe < size && data[probe] != '\n' && data[probe] != '\r')
                 parse_error(file, record_line, el.name + " " + std::to_string(i) + " has more values than the header declares");
         }
     }

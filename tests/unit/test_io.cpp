@@ -468,6 +468,35 @@ std::string ascii_ply_header(int vertices, int faces) {
            "\nproperty list uchar int vertex_indices\nend_header\n";
 }
 
+TEST(IoPly, AsciiWithOldMacLineEnds) {
+    // A lone "\r" ends a line, for assimp and for boxwood's check alike.
+    std::string dir = temp_dir("io_ply_cr");
+    write_file(dir + "/cr.ply", ascii_ply_header(3, 1) + "0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r");
+    const Scene s = load_scene(dir + "/cr.ply");
+    ASSERT_EQ(s.triangle_count(), 1u);
+    EXPECT_EQ(s.meshes[0].position(2), (Vec3{0, 1, 0}));
+}
+
+TEST(IoPlyErrors, RecordSplitByALoneCarriageReturn) {
+    // Found by fuzz_ply (campaign part 5): "0 1 \r4294967295" passed as one vertex record, but
+    // assimp reads the "\r" as a line end, so every later value shifted by one and it took a
+    // coordinate for a face's list count and tried to allocate 32 GiB. Now a short record.
+    std::string dir = temp_dir("io_ply_lone_cr");
+    write_file(dir + "/split.ply", ascii_ply_header(3, 1) + "0 0 0\n1 0\r0\n0 1 0\n3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/split.ply", {"split.ply:11:", "vertex 1 has too few values"});
+    // The fuzzer's input itself, byte for byte.
+    const std::string found = std::string("ply\nformat ascii 1.0\ncomment \xdd" "fqzz\nelement vertex 4\nproperty float x\n"
+                                          "property float y\nproperty float z\nelement face 8\n"
+                                          "property list uchar int vertex_indices\nend_header\n"
+                                          "1 0 8\n1 2 0\n1 42949672950 24094967295\n0 1  \r4294967295\n") +
+                              "4 0 2 3               \r2\r\r\r\n\r 4 0 2 3    \r\r\r2\n" +
+                              "4 0 2 3     \r  \r\r\r\r\r\r\r\r\r\r\r2\n4 1 2 2                \r\r\r\r\r2\n" +
+                              "4 0 2 3    \r\r\r2\n4 0 2 3             \r\r\r\r\r2\n4 0 2 3    \r\r\r2\n" +
+                              "4 0 2 3           \r\r\r\r\r\r\r\r\r\r\r\r\r\r\r2\n";
+    write_file(dir + "/found.ply", found);
+    expect_load_error<ParseError>(dir + "/found.ply", {"found.ply:14:", "vertex 3 has too few values"});
+}
+
 TEST(IoPlyErrors, EmptyFile) {
     std::string dir = temp_dir("io_ply_empty");
     write_file(dir + "/empty.ply", "");
