@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <streambuf>
 #include <string>
 
 #include "boxwood/accel/accel.h"
@@ -15,6 +17,21 @@
 #include "boxwood/geometry/scene.h"
 
 namespace boxwood::fuzz {
+
+/// A stream buffer that drops what it is given.
+struct DiscardBuffer : std::streambuf {
+    int overflow(int c) override { return traits_type::not_eof(c); }
+    std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
+};
+
+/// The loaders' warnings on std::cerr (a missing material library, skipped faces) are dropped:
+/// they are still formatted, so that code is fuzzed too, but a 2-hour obj run wrote 600 MB of
+/// them into its log. libFuzzer and the sanitizers report on the C stderr, which stays.
+[[maybe_unused]] static const bool cerr_discarded = [] {
+    static DiscardBuffer discard;
+    std::cerr.rdbuf(&discard);
+    return true;
+}();
 
 /// A folder private to this process (under $TMPDIR or /tmp), created once.
 inline const std::filesystem::path& work_dir() {
