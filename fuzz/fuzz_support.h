@@ -28,8 +28,7 @@ struct DiscardBuffer : std::streambuf {
 /// they are still formatted, so that code is fuzzed too, but a 2-hour obj run wrote 600 MB of
 /// them into its log. libFuzzer and the sanitizers report on the C stderr, which stays.
 [[maybe_unused]] static const bool cerr_discarded = [] {
-    static DiscardBuffer discard;
-    std::cerr.rdbuf(&discard);
+    std::cerr.rdbuf(new DiscardBuffer);  // never destroyed: std::cerr is flushed at the very end
     return true;
 }();
 

@@ -394,7 +394,7 @@ Json run_bench(const BenchConfig& cfg) {
             if (!counts_by_structure.count(key)) {
                 Json counts = Json::object();
                 for (const Workload& w : workloads) {
-                    if (w.any_hit) continue;  // counts are of closest-hit traversal
+                    if (w.any_hit || w.rays.empty()) continue;  // counts are of closest-hit traversal
                     const auto idx = spaced_indices(w.rays.size(), s.accel == "brute" ? 16 : count_rays_max);
                     TraversalCounters total;
                     for (std::uint32_t i : idx) s.count_one(w.rays[i], total);
@@ -412,11 +412,14 @@ Json run_bench(const BenchConfig& cfg) {
         for (std::size_t w = 0; w < workloads.size(); ++w) {
             const Workload& full = workloads[w];
             if (full.rays.empty()) {
-                // No primary ray hit the scene: there are no diffuse or shadow rays. A rate of
-                // 0 rays over no time would be a made-up number, so the workload is absent.
-                const std::string why = "workload " + full.name + " has no rays (no primary ray hit the scene): not timed";
-                progress(cfg, why);
-                if (std::find(notes.begin(), notes.end(), Json(why)) == notes.end()) notes.push_back(why);
+                // E.g. no primary ray hit the scene, so there are no diffuse or shadow rays, or an
+                // empty ray file. A rate of 0 rays over no time would be a made-up number, so the
+                // workload is absent from the rows.
+                const std::string why = "workload " + full.name + " has no rays: not timed";
+                if (std::find(notes.begin(), notes.end(), Json(why)) == notes.end()) {
+                    progress(cfg, why);
+                    notes.push_back(why);
+                }
                 continue;
             }
             std::vector<std::size_t> active;

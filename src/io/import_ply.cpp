@@ -94,7 +94,11 @@ Header parse_header(const std::string& data, const std::string& file) {
     bool have_format = false;
     for (;;) {
         std::size_t end = data.find('\n', pos);
-        if (end == std::string::npos) parse_error(file, "header has no end_header line (truncated or not a PLY file)");
+        if (end == std::string::npos) {
+            if (data.find('\r', pos) != std::string::npos)
+                parse_error(file, line_number + 1, "header lines end with a lone \\r (old Mac line ends): use \\n or \\r\\n");
+            parse_error(file, "header has no end_header line (truncated or not a PLY file)");
+        }
         std::string_view line(data.data() + pos, end - pos);
         pos = end + 1;
         ++line_number;
@@ -103,6 +107,10 @@ Header parse_header(const std::string& data, const std::string& file) {
             continue;
         }
         if (line.find('\0') != std::string_view::npos) parse_error(file, line_number, "NUL byte in the header");
+        // assimp also ends a header line at a lone "\r" or a form feed: "comment x\relement f 4000000000"
+        // is one comment here and a huge element there, whose records it would allocate.
+        if (line.find('\f') != std::string_view::npos || line.substr(0, line.size() - 1).find('\r') != std::string_view::npos)
+            parse_error(file, line_number, "a carriage return or form feed inside a header line (lines end with \\n or \\r\\n)");
         split_words(line, words);
         if (words.empty()) continue;
         const std::string_view key = words[0];
@@ -289,9 +297,11 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
                 std::size_t& triangles) {
     std::size_t pos = header.body_offset, line = header.body_line;
     const std::size_t size = data.size();
-    // Lines end at "\n", "\r\n" or a lone "\r", as assimp reads them: it takes one record per line,
-    // so a record that a lone "\r" splits would shift every later value by one for assimp (a
-    // vertex coordinate read as a face's list count made it allocate 32 GiB; found by fuzz_ply).
+    // assimp takes one record per line, so where its lines and these differ, every later value
+    // shifts by one for it (a vertex coordinate read as a face's list count made it allocate
+    // 32 GiB; found by fuzz_ply). Its lines end at "\n", "\r\n" or a lone "\r", so these do too;
+    // and it reads a blank line as an empty record, or after a run of two line ends drops the next
+    // line, so records must be on consecutive lines (checked below).
     auto line_end_at = [&](std::size_t i) {
         return data[i] == '\n' || (data[i] == '\r' && (i + 1 >= size || data[i + 1] != '\n'));
     };
@@ -311,6 +321,7 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
     const std::uint64_t vertex_count = header.elements[layout.vertex_element].count;
     std::string_view token;
     std::size_t token_line = 0;
+    std::size_t expected_line = header.body_line;  // each record starts on the line after the last
     for (std::size_t e = 0; e < header.elements.size(); ++e) {
         const Element& el = header.elements[e];
         const bool is_vertex = e == layout.vertex_element, is_face = e == layout.face_element;
@@ -322,7 +333,12 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
                     if (!next(token, token_line))
                         parse_error(file, line, "unexpected end of file in " + el.name + " " + std::to_string(i) + " of " +
                                                     std::to_string(el.count) + " declared");
-                    if (record_line == 0) record_line = token_line;
+                    if (record_line == 0) {
+                        record_line = token_line;
+                        if (record_line != expected_line)
+                            parse_error(file, expected_line, "a blank line inside the body, before " + el.name + " " +
+                                                                 std::to_string(i) + " (records must be on consecutive lines)");
+                    }
                     // One record per line: a value on a later line means the previous record was short.
                     if (token_line != record_line)
                         parse_error(file, record_line, el.name + " " + std::to_string(i) + " has too few values");
@@ -358,6 +374,7 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
                 if (is_face && k == layout.face_list) triangles += std::size_t(count) - 2;
             }
             (void)is_vertex;
+            expected_line = record_line + 1;
             // Anything left on the record's line is a value the header did not declare.
             std::size_t probe = pos;
             while (probe < size && (data[probe] == ' ' || data[probe] == '\t')) ++probe;

@@ -200,19 +200,20 @@ TEST(CliBench, CameraLookingAwayTimesOnlyPrimaryRays) {
     const nlohmann::json j = bench_json(args);
     EXPECT_EQ(j["workloads"]["diffuse"]["rays"], 0);
     EXPECT_EQ(j["workloads"]["shadow"]["rays"], 0);
-    bool noted = false;
-    for (const auto& n : j["notes"]) noted = noted || n.get<std::string>().find("diffuse has no rays") != std::string::npos;
-    EXPECT_TRUE(noted) << j["notes"].dump();
+    int noted = 0;  // once, though two thread counts ran (--threads 1,2)
+    for (const auto& n : j["notes"]) noted += n.get<std::string>() == "workload diffuse has no rays: not timed";
+    EXPECT_EQ(noted, 1) << j["notes"].dump();
     for (const auto& row : j["results"]) {
         SCOPED_TRACE(row.dump());
         EXPECT_FALSE(row["mrays_per_s"].contains("diffuse"));
         EXPECT_FALSE(row["mrays_per_s"].contains("shadow"));
         EXPECT_TRUE(row["mrays_per_s"].contains("primary"));
         if (row.contains("ratio_to_embree")) EXPECT_FALSE(row["ratio_to_embree"].contains("shadow"));
+        if (row.contains("counts")) EXPECT_FALSE(row["counts"].contains("diffuse"));  // no 0/0 counts
     }
     const CliResult table = run_cli("bench " + args);
     ASSERT_EQ(table.status, 0) << table.err;
-    EXPECT_EQ(table.out.find("nan"), std::string::npos) << table.out;
+    EXPECT_FALSE(std::regex_search(table.out, std::regex(R"((^|[\s/-])nan($|\s))"))) << table.out;
 }
 
 TEST(CliBench, SyntheticBuildOnly) {

@@ -468,13 +468,43 @@ std::string ascii_ply_header(int vertices, int faces) {
            "\nproperty list uchar int vertex_indices\nend_header\n";
 }
 
-TEST(IoPly, AsciiWithOldMacLineEnds) {
-    // A lone "\r" ends a line, for assimp and for boxwood's check alike.
+TEST(IoPly, AsciiBodyWithOldMacLineEnds) {
+    // In the body a lone "\r" ends a line, for assimp and for boxwood's check alike.
     std::string dir = temp_dir("io_ply_cr");
     write_file(dir + "/cr.ply", ascii_ply_header(3, 1) + "0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r");
     const Scene s = load_scene(dir + "/cr.ply");
     ASSERT_EQ(s.triangle_count(), 1u);
     EXPECT_EQ(s.meshes[0].position(2), (Vec3{0, 1, 0}));
+    // A header with lone "\r" line ends is refused with a message that says so.
+    std::string header = ascii_ply_header(3, 1);
+    for (char& c : header) c = c == '\n' ? '\r' : c;
+    write_file(dir + "/all_cr.ply", header + "0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r");
+    expect_load_error<ParseError>(dir + "/all_cr.ply", {"all_cr.ply:1:", "lone \\r"});
+}
+
+TEST(IoPlyErrors, LinesThatAssimpWouldSplitDifferently) {
+    // Each of these would shift assimp's records against the ones boxwood checked: a header line
+    // that assimp ends at a lone "\r" or a form feed, a blank line in the body (an empty record
+    // for assimp), and two line ends in a row (assimp then drops the next line).
+    std::string dir = temp_dir("io_ply_split_lines");
+    const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    std::string cr_header = ascii_ply_header(3, 1);
+    cr_header.insert(cr_header.find("element face"), "comment x\relement junk 4000000000\n");
+    write_file(dir + "/cr_header.ply", cr_header + body);
+    expect_load_error<ParseError>(dir + "/cr_header.ply", {"cr_header.ply:7:", "carriage return or form feed"});
+    std::string ff_header = ascii_ply_header(3, 1);
+    ff_header.insert(ff_header.find("element face"), "comment x\felement junk 4000000000\n");
+    write_file(dir + "/ff_header.ply", ff_header + body);
+    expect_load_error<ParseError>(dir + "/ff_header.ply", {"ff_header.ply:7:", "carriage return or form feed"});
+    write_file(dir + "/blank.ply", ascii_ply_header(3, 1) + "0 0 0\n\n1 0 0\n0 1 0\n3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/blank.ply", {"blank.ply:11:", "blank line", "vertex 1"});
+    write_file(dir + "/cr_cr.ply", ascii_ply_header(3, 1) + "0 0 0\n1 0 0\n0 1 0\r\r3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/cr_cr.ply", {"cr_cr.ply:13:", "blank line", "face 0"});
+    write_file(dir + "/spaces.ply", ascii_ply_header(3, 1) + "0 0 0\n   \n1 0 0\n0 1 0\n3 0 1 2\n");
+    expect_load_error<ParseError>(dir + "/spaces.ply", {"spaces.ply:11:", "blank line"});
+    // Trailing blank lines after the last record are harmless: assimp stops at the declared count.
+    write_file(dir + "/trailing.ply", ascii_ply_header(3, 1) + body + "\n\n\r\n");
+    EXPECT_EQ(load_scene(dir + "/trailing.ply").triangle_count(), 1u);
 }
 
 TEST(IoPlyErrors, RecordSplitByALoneCarriageReturn) {

@@ -2,7 +2,7 @@
 /// \file leaf_simd4.h
 /// The watertight triangle test (intersect_watertight in intersect_triangle.h) on the four
 /// lanes of a TriBlock4: per lane the same IEEE operations in the same order as the scalar
-/// inside/outside test (SSE mul/sub/add never fuse), so the lanes it rejects are exactly the
+/// inside/outside test (SSE mul/sub/add never fuse: the build has -ffp-contract=off), so the lanes it rejects are exactly the
 /// ones the scalar test rejects. Lanes the ray's line passes through go on, four at a time, to
 /// the double-precision part of the scalar test (detail::intersect_watertight_double with
 /// inside_known), carried out in AVX doubles with the same operations in the same order, so t,
@@ -181,7 +181,7 @@ struct MollerRay4 {
 
 /// intersect_moller_trumbore (intersect_triangle.h) on the four lanes of each block of a leaf:
 /// per lane the same IEEE operations in the same order (e1, e2, pvec = dir x e2, det, 1 / det,
-/// u, qvec = tvec x e1, v, t; SSE mul/sub/add never fuse), so a lane passes exactly when the
+/// u, qvec = tvec x e1, v, t; no fused multiply-adds under -ffp-contract=off), so a lane passes exactly when the
 /// scalar test accepts its triangle, with the same t, u and v. All lanes of a block are tested
 /// against the closest hit at the block's start, then folded in with keep_closest (t <= closest
 /// so far; ties to the lowest prim), which gives the scalar loop's answer in any lane order.

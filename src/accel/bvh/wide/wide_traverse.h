@@ -104,7 +104,8 @@ struct WideKernels {
     /// nearer first, so the closest hit culls the rest early. Any hit: the farther first. A
     /// shadow or ambient-occlusion ray starts on a surface, which the nearest boxes hold and
     /// which cannot occlude it; what does lies farther along. (Bunny and Sibenik shadow rays,
-    /// 1 thread: 1.3x and 1.4x faster than nearest first or child order.)
+    /// 1 thread: 1.3x and 1.4x faster than in the nodes' child order; nearest first, tried
+    /// before, was no faster than child order.)
     template <bool AnyHit>
     [[gnu::always_inline]] static bool visit_first(float a, float b) {
         return AnyHit ? a > b : a < b;
