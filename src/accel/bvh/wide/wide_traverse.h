@@ -100,15 +100,22 @@ struct WideKernels {
         }
     }
 
-    /// Whether a child entered at `a` is visited before one entered at `b`. Closest hit: the
-    /// nearer first, so the closest hit culls the rest early. Any hit: the farther first. A
-    /// shadow or ambient-occlusion ray starts on a surface, which the nearest boxes hold and
-    /// which cannot occlude it; what does lies farther along. (Bunny and Sibenik shadow rays,
-    /// 1 thread: 1.3x and 1.4x faster than in the nodes' child order; nearest first, tried
-    /// before, was no faster than child order.)
+    /// The visit order of a node's hit children: the child with the larger key goes first.
+    /// Closest hit: the nearer entry first (key = -t), so the closest hit culls the rest early.
+    /// Any hit: the child whose entry lies deepest inside [tmin, tmax] first (key = the distance
+    /// to the nearer end). A shadow or ambient-occlusion ray starts on a surface, and one cast
+    /// from a light ends just short of one; the boxes at the ends hold those surfaces, which
+    /// cannot occlude the ray. With tmax = inf this is farthest first. (Bunny, 1 thread, over
+    /// the nodes' child order: surface-to-light shadow rays 1.27x, light-to-surface 1.29x;
+    /// farthest first gave 1.29x and 0.95x, nearest first no gain.)
     template <bool AnyHit>
-    [[gnu::always_inline]] static bool visit_first(float a, float b) {
-        return AnyHit ? a > b : a < b;
+    [[gnu::always_inline]] static float visit_key(float t_entry, float tmin, float tmax) {
+        if constexpr (AnyHit) {
+            const float from_start = t_entry - tmin, to_end = tmax - t_entry;
+            return from_start < to_end ? from_start : to_end;
+        } else {
+            return -t_entry;
+        }
     }
 
     /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
@@ -142,7 +149,8 @@ struct WideKernels {
                 } else if (__builtin_popcount(mask) == 2) {
                     // The common case of two: push the one visited second (the later child on ties).
                     int now = __builtin_ctz(mask), later = __builtin_ctz(mask & (mask - 1));
-                    if (visit_first<AnyHit>(t_entry[later], t_entry[now])) std::swap(now, later);
+                    if (visit_key<AnyHit>(t_entry[later], tmin, best_t) > visit_key<AnyHit>(t_entry[now], tmin, best_t))
+                        std::swap(now, later);
                     stack[top++] = Entry{node.child[later], node.count[later], t_entry[later]};
                     prefetch_child<W>(bvh, node.child[later], node.count[later], NodeTest::block_leaves);
                     first = now;
@@ -155,7 +163,7 @@ struct WideKernels {
                     for (unsigned m = mask; m != 0; m &= m - 1) {
                         const int i = __builtin_ctz(m);
                         int k = n++;
-                        while (k > 0 && visit_first<AnyHit>(t_entry[i], tv[k - 1])) {
+                        while (k > 0 && visit_key<AnyHit>(t_entry[i], tmin, best_t) > visit_key<AnyHit>(tv[k - 1], tmin, best_t)) {
                             tv[k] = tv[k - 1];
                             idx[k] = idx[k - 1];
                             --k;
