@@ -324,7 +324,7 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
     std::size_t expected_line = header.body_line;  // each record starts on the line after the last
     for (std::size_t e = 0; e < header.elements.size(); ++e) {
         const Element& el = header.elements[e];
-        const bool is_vertex = e == layout.vertex_element, is_face = e == layout.face_element;
+        const bool is_face = e == layout.face_element;
         for (std::uint64_t i = 0; i < el.count; ++i) {
             std::size_t record_line = 0;
             for (std::size_t k = 0; k < el.properties.size(); ++k) {
@@ -373,7 +373,6 @@ void walk_ascii(const Header& header, const Layout& layout, const std::string& d
                 }
                 if (is_face && k == layout.face_list) triangles += std::size_t(count) - 2;
             }
-            (void)is_vertex;
             expected_line = record_line + 1;
             // Anything left on the record's line is a value the header did not declare.
             std::size_t probe = pos;

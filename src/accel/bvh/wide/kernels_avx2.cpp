@@ -18,15 +18,7 @@ template <int W>
 struct Avx2NodeTest;
 
 template <>
-struct Avx2NodeTest<8> {
-    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit, TriangleTest Test>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
-                                                                      const Ray& ray, const TriangleTester<Test>& tester,
-                                                                      const auto& rd, const Triangle* tris,
-                                                                      float& best_t, Hit& hit) {
-        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
-    }
+struct Avx2NodeTest<8> : SimdBlockLeaves {
     /// As the AVX-512 test: lo and hi rows at fixed offsets, each with the reciprocal of its
     /// plane's role for this ray, and a blend on the direction's sign picks near and far.
     template <TriangleTest Test>
@@ -65,15 +57,7 @@ struct Avx2NodeTest<8> {
 };
 
 template <>
-struct Avx2NodeTest<4> {
-    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit, TriangleTest Test>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
-                                                                      const Ray& ray, const TriangleTester<Test>& tester,
-                                                                      const auto& rd, const Triangle* tris,
-                                                                      float& best_t, Hit& hit) {
-        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
-    }
+struct Avx2NodeTest<4> : SimdBlockLeaves {
     template <TriangleTest Test>
     struct RayData {
         __m128 org[3], inv_near[3], inv_far[3];

@@ -18,15 +18,7 @@ template <int W>
 struct Avx512NodeTest;
 
 template <>
-struct Avx512NodeTest<8> {
-    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit, TriangleTest Test>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
-                                                                      const Ray& ray, const TriangleTester<Test>& tester,
-                                                                      const auto& rd, const Triangle* tris,
-                                                                      float& best_t, Hit& hit) {
-        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
-    }
+struct Avx512NodeTest<8> : SimdBlockLeaves {
     /// The lo and hi rows load at fixed offsets and each gets the reciprocal of the role its
     /// plane plays for this ray (near or far); a blend on the direction's sign then picks the
     /// near and far distances. Same operations as intersect_box(), and no per-ray row indices
@@ -67,15 +59,7 @@ struct Avx512NodeTest<8> {
 };
 
 template <>
-struct Avx512NodeTest<4> {
-    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
-    template <bool AnyHit, TriangleTest Test>
-    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
-                                                                      const Ray& ray, const TriangleTester<Test>& tester,
-                                                                      const auto& rd, const Triangle* tris,
-                                                                      float& best_t, Hit& hit) {
-        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
-    }
+struct Avx512NodeTest<4> : SimdBlockLeaves {
     template <TriangleTest Test>
     struct RayData {
         __m128 org[3], inv_near[3], inv_far[3];

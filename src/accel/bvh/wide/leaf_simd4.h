@@ -275,5 +275,18 @@ template <bool AnyHit>
     return leaf_moller4<AnyHit>(blocks, count, r, best_t, hit);
 }
 
+/// The leaves every SIMD node test shares (its base class): TriBlock4 leaves, tested by
+/// leaf_simd4 with the LeafRay4 the node test's RayData carries as `tri`.
+struct SimdBlockLeaves {
+    static constexpr bool block_leaves = true;  ///< leaves reference TriBlock4s
+    template <bool AnyHit, TriangleTest Test>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
+                                                                      const Ray& ray, const TriangleTester<Test>& tester,
+                                                                      const auto& rd, const Triangle* tris,
+                                                                      float& best_t, Hit& hit) {
+        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
+    }
+};
+
 }  // namespace
 }  // namespace boxwood::bvh
