@@ -131,12 +131,12 @@ std::vector<BuildOptions> boxwood_rows(const BenchConfig& cfg) {
     return rows;
 }
 
-/// The options of the packet rows: the first row that is the wide BVH's fast kernel with the
-/// watertight test (the packet kernels' structure and test), or null (no packet rows).
+/// The options of the packet rows: the first row that is the wide BVH's fast kernel (the
+/// packet kernels' structure and triangle test), or null (no packet rows).
 const BuildOptions* packet_row_options(const std::vector<BuildOptions>& rows) {
     for (const BuildOptions& o : rows)
         if (o.accel == "bvh" && o.kernel == TraversalKernel::iterative && o.order == TraversalOrder::distance &&
-            resolve_bvh_width(o) != 2 && o.triangle_test == TriangleTest::watertight)
+            resolve_bvh_width(o) != 2)
             return &o;
     return nullptr;
 }

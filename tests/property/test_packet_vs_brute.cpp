@@ -1,8 +1,8 @@
 // Packet traversal (intersect_packet / occluded_packet) of the wide BVH, 8 and 16 lanes, on
-// every ISA this CPU has plus the scalar twin, widths 4 and 8, against brute force lane by lane
-// on every accel case (full and partial masks, coherent and mixed packets), and on real scenes'
-// camera rays in 4x4 / 4x2 pixel tiles. The generic fallback (other structures, moller-trumbore)
-// is checked the same way.
+// every ISA this CPU has plus the scalar twin, widths 4 and 8, both triangle tests, against
+// brute force lane by lane on every accel case (full and partial masks, coherent and mixed
+// packets), and on real scenes' camera rays in 4x4 / 4x2 pixel tiles. The generic fallback
+// (other structures and the binary BVH) is checked the same way.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -22,7 +22,12 @@ namespace {
 
 const std::vector<test::AccelCase>& cases() { return test::accel_cases(); }
 
-using Config = std::tuple<int, SimdIsa, int>;  // BVH width, ISA, packet size
+using Config = std::tuple<int, SimdIsa, int, TriangleTest>;  // BVH width, ISA, packet size, test
+
+/// Cases Moller-Trumbore is not held to (as in the wide suite): it is not watertight.
+bool skip_for(TriangleTest test, const test::AccelCase& c) {
+    return test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only || c.name == "bunny");
+}
 
 /// Full 8 and 16 lanes and partial 5 and 13 (the 8- and 16-lane kernels with idle lanes). Under
 /// sanitizers 16 and 5 only: both kernels still run on every ISA and width.
@@ -33,10 +38,12 @@ std::vector<int> packet_sizes() {
 class PacketVsBrute : public ::testing::TestWithParam<Config> {};
 
 TEST_P(PacketVsBrute, AgreesLaneByLane) {
-    auto [width, isa, packet] = GetParam();
+    auto [width, isa, packet, triangle_test] = GetParam();
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
     if (test::sanitized_build && isa == SimdIsa::scalar && packet != 5)
         GTEST_SKIP() << "under sanitizers the scalar twin runs 5-lane packets only (its template is the same for 16)";
+    if (triangle_test == TriangleTest::moller_trumbore && packet != 16 && packet != 5)
+        GTEST_SKIP() << "Moller-Trumbore runs 16- and 5-lane packets (both kernels; the traversal is the watertight one's)";
     // Leaves of one triangle (more nodes per lane) for the full sizes; partial sizes with 4.
     const std::vector<int> leaf_sizes = packet == 8 || packet == 16 ? std::vector<int>{1, 4} : std::vector<int>{4};
     for (int leaf_size : leaf_sizes) {
@@ -44,7 +51,9 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
         options.width = width;
         options.isa = isa;
         options.leaf_size = leaf_size;
+        options.triangle_test = triangle_test;
         for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            if (skip_for(triangle_test, cases()[ci])) continue;
             // The scalar twin's lane loops are 25-100x slower under ASan: there it runs the
             // synthetic cases only (the normal build runs it on the real scans too).
             if (test::sanitized_build && isa == SimdIsa::scalar && cases()[ci].real_scan) continue;
@@ -59,14 +68,16 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
 INSTANTIATE_TEST_SUITE_P(EveryIsa, PacketVsBrute,
                          ::testing::Combine(::testing::Values(4, 8),
                                             ::testing::Values(SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512),
-                                            ::testing::ValuesIn(packet_sizes())),
+                                            ::testing::ValuesIn(packet_sizes()),
+                                            ::testing::Values(TriangleTest::watertight, TriangleTest::moller_trumbore)),
                          [](const auto& info) {
                              return "w" + std::to_string(std::get<0>(info.param)) + "_" +
-                                    to_string(std::get<1>(info.param)) + "_p" + std::to_string(std::get<2>(info.param));
+                                    to_string(std::get<1>(info.param)) + "_p" + std::to_string(std::get<2>(info.param)) +
+                                    (std::get<3>(info.param) == TriangleTest::watertight ? "_wt" : "_mt");
                          });
 
 /// The generic loop (Accel's default) for structures without packet kernels.
-TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
+TEST(PacketFallback, OtherStructures) {
     // One loop serves every structure; under sanitizers two of them (the kD-tree build is slow there).
     const std::vector<const char*> structures = test::sanitized_build ? std::vector<const char*>{"bvh", "grid"}
                                                                       : std::vector<const char*>{"bvh", "kdtree", "grid"};
@@ -80,11 +91,11 @@ TEST(PacketFallback, OtherStructuresAndMollerTrumbore) {
             test::check_packets_against_brute(*accel, ci, options.triangle_test, 16);
         }
     }
-    BuildOptions mt;
+    BuildOptions mt;  // the binary BVH with Moller-Trumbore
+    mt.width = 2;
     mt.triangle_test = TriangleTest::moller_trumbore;
     for (std::size_t ci = 0; ci < cases().size(); ++ci) {
-        if (cases()[ci].all_must_hit || cases()[ci].watertight_only || cases()[ci].name == "bunny")
-            continue;  // as the wide suite: Moller-Trumbore is not watertight
+        if (skip_for(mt.triangle_test, cases()[ci])) continue;
         SCOPED_TRACE(cases()[ci].name + " moller-trumbore");
         const auto accel = build_accel(cases()[ci].triangles, mt);
         test::check_packets_against_brute(*accel, ci, mt.triangle_test, 16);
@@ -108,11 +119,13 @@ TEST(PacketRealScenes, CameraTilesAgree) {
         const Camera& cam = listed->camera;
         const int w = 96, h = 72;
         const std::vector<Ray> rays = test::camera_rays(cam.eye, cam.target, cam.up, cam.fov_deg, w, h);
-        const BruteForce brute(scene.triangles(), TriangleTest::watertight);
+        for (TriangleTest triangle_test : {TriangleTest::watertight, TriangleTest::moller_trumbore})
         for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
             if (!simd_isa_supported(isa)) continue;
+            const BruteForce brute(scene.triangles(), triangle_test);
             BuildOptions options;
             options.isa = isa;
+            options.triangle_test = triangle_test;
             const auto accel = build_accel(scene.triangles(), options);
             for (int tile_h : {4, 2}) {  // 4x4 tiles (16 lanes), 4x2 tiles (8 lanes)
                 std::size_t wrong = 0, hits = 0, checked = 0;
@@ -141,7 +154,7 @@ TEST(PacketRealScenes, CameraTilesAgree) {
                             hits += want.is_hit();
                             if (std::memcmp(&got[k], &want, sizeof(Hit)) != 0 || bool(occ >> k & 1u) != want_occ) {
                                 if (++wrong <= 3)
-                                    ADD_FAILURE() << to_string(isa) << " tile " << tx << "," << ty << " lane " << k
+                                    ADD_FAILURE() << to_string(isa) << " " << to_string(triangle_test) << " tile " << tx << "," << ty << " lane " << k
                                                   << " want prim " << want.prim << " got " << got[k].prim;
                             }
                         }

@@ -322,12 +322,10 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     intersect_fn_ = k.intersect;
     occluded_fn_ = k.occluded;
     counted_fn_ = k.counted;
-    if (options.triangle_test == TriangleTest::watertight) {
-        switch (isa_) {
-            case SimdIsa::avx512: packet_ = bvh::packet_kernels_avx512(width_); break;
-            case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_); break;
-            default: packet_ = bvh::packet_kernels_scalar(width_); break;
-        }
+    switch (isa_) {
+        case SimdIsa::avx512: packet_ = bvh::packet_kernels_avx512(width_, options.triangle_test); break;
+        case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_, options.triangle_test); break;
+        default: packet_ = bvh::packet_kernels_scalar(width_, options.triangle_test); break;
     }
 }
 

@@ -52,8 +52,7 @@ public:
         return counted_fn_(*this, ray, counters);
     }
     AccelStats stats() const override { return stats_; }
-    /// Packet traversal (8 lanes for up to 8 rays, else 16) with the watertight test; with
-    /// moller-trumbore, the generic loop over intersect().
+    /// Packet traversal (8 lanes for up to 8 rays, else 16) with the BVH's triangle test.
     void intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const override;
     std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const override;
 
@@ -107,7 +106,7 @@ private:
     IntersectFn intersect_fn_ = nullptr;
     OccludedFn occluded_fn_ = nullptr;
     CountedFn counted_fn_ = nullptr;
-    PacketKernelSet packet_;  ///< all null with moller-trumbore (the generic loop answers)
+    PacketKernelSet packet_;  ///< the ISA's packet kernels for the triangle test
 };
 
 }  // namespace boxwood

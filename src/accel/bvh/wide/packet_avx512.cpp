@@ -130,13 +130,17 @@ struct Avx512Lanes<16> {
 
 }  // namespace
 
-WideBvh::PacketKernelSet packet_kernels_avx512(int width) { return select_packet_kernels<Avx512Lanes>(width); }
+WideBvh::PacketKernelSet packet_kernels_avx512(int width, TriangleTest test) {
+    return select_packet_kernels<Avx512Lanes>(width, test);
+}
 
 }  // namespace boxwood::bvh
 
 #else  // not x86: never selected (simd_isa_supported() is false)
 #include "wide/wide_kernels.h"
 namespace boxwood::bvh {
-WideBvh::PacketKernelSet packet_kernels_avx512(int width) { return packet_kernels_scalar(width); }
+WideBvh::PacketKernelSet packet_kernels_avx512(int width, TriangleTest test) {
+    return packet_kernels_scalar(width, test);
+}
 }  // namespace boxwood::bvh
 #endif

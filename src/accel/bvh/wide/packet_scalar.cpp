@@ -6,6 +6,8 @@
 
 namespace boxwood::bvh {
 
-WideBvh::PacketKernelSet packet_kernels_scalar(int width) { return select_packet_kernels<ScalarLanes>(width); }
+WideBvh::PacketKernelSet packet_kernels_scalar(int width, TriangleTest test) {
+    return select_packet_kernels<ScalarLanes>(width, test);
+}
 
 }  // namespace boxwood::bvh

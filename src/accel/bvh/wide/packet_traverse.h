@@ -15,13 +15,14 @@
 ///    the lane's closest hit as tmax) enters the leaf's box. Without usable intervals every child
 ///    gets the per-lane test. Entries (pushed or descended into) drop the lanes whose closest hit
 ///    is nearer than a lower bound of their entry distance, the single-ray kernel's skip rule.
-///  - Triangles: the float inside/outside part of intersect_watertight() per lane; lanes the ray
-///    passes through get the scalar test's double-precision t, u, v (the float decision being the
-///    same), lanes with an edge function exactly 0 or a non-finite sum the scalar test itself.
-///    Hits fold in with keep_closest() (closer t, then lower prim), which does not depend on the
-///    order triangles are met in.
-///  - Lanes are grouped so that a group shares its direction signs (which planes are near) and
-///    its watertight axis permutation; mixed packets run one traversal per group. Invalid rays
+///  - Triangles, watertight: the float inside/outside part of intersect_watertight() per lane;
+///    lanes the ray passes through get the scalar test's double-precision t, u, v (the float
+///    decision being the same), lanes with an edge function exactly 0 or a non-finite sum the
+///    scalar test itself. Moller-Trumbore: intersect_moller_trumbore()'s float operations per
+///    lane, all in SIMD. Hits fold in with keep_closest() (closer t, then lower prim), which
+///    does not depend on the order triangles are met in.
+///  - Lanes are grouped so that a group shares its direction signs (which planes are near) and,
+///    watertight, its axis permutation; mixed packets run one traversal per group. Invalid rays
 ///    miss; rays that need_exact_traversal() (tmin < 0, denormal direction) take the single-ray
 ///    kernel, which owns that case.
 #include <algorithm>
@@ -161,8 +162,9 @@ struct Frustum {
     float best_hi = 0.0f;          ///< the largest closest-hit-so-far among the lanes
 };
 
-template <int W, int N, class L, class CL>
+template <int W, int N, class L, class CL, TriangleTest Test>
 struct PacketKernels {
+    static constexpr bool watertight = Test == TriangleTest::watertight;
     using F = typename L::F;
     using M = typename L::M;
 
@@ -176,7 +178,8 @@ struct PacketKernels {
     /// The registers one group's traversal keeps: the lane constants as vectors.
     struct Group {
         F org[3], inv_near[3], inv_far[3], tmin, best;  ///< best: the lanes' closest hits so far
-        F sx, sy;
+        F sx, sy;     ///< watertight: the lanes' shear
+        F dir[3];     ///< moller-trumbore: the lanes' directions
         int near_row[3], far_row[3];
         int kx, ky, kz;
         Frustum fr;
@@ -319,6 +322,70 @@ struct PacketKernels {
         return changed;
     }
 
+    /// One triangle (as test_triangle) with intersect_moller_trumbore()'s operations per lane, in
+    /// its order (e1, e2, pvec = dir x e2, det, 1 / det, u, qvec = tvec x e1, v, t; the triangle's
+    /// own e1 and e2 in scalar floats, the same values in every lane), so a lane passes exactly
+    /// when the scalar test accepts, with its t, u and v. g.best can lag behind p.best_t inside a
+    /// leaf, so a lane's t is checked against its own closest hit before keep_closest().
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle_mt(
+        const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, PacketRays<N>& p, const Group& g,
+        std::uint32_t& alive) {
+        const F zero = L::set1(0.0f), one = L::set1(1.0f);
+        const float p0[3] = {c[0], c[stride], c[2 * stride]};
+        const float e1[3] = {c[3 * stride] - p0[0], c[4 * stride] - p0[1], c[5 * stride] - p0[2]};
+        const float e2[3] = {c[6 * stride] - p0[0], c[7 * stride] - p0[1], c[8 * stride] - p0[2]};
+        const F e1x = L::set1(e1[0]), e1y = L::set1(e1[1]), e1z = L::set1(e1[2]);
+        const F e2x = L::set1(e2[0]), e2y = L::set1(e2[1]), e2z = L::set1(e2[2]);
+        const F pvx = L::sub(L::mul(g.dir[1], e2z), L::mul(g.dir[2], e2y));
+        const F pvy = L::sub(L::mul(g.dir[2], e2x), L::mul(g.dir[0], e2z));
+        const F pvz = L::sub(L::mul(g.dir[0], e2y), L::mul(g.dir[1], e2x));
+        const F det = L::add(L::add(L::mul(e1x, pvx), L::mul(e1y, pvy)), L::mul(e1z, pvz));
+        std::uint32_t m = mask & L::bits(L::neq(det, zero)) & L::bits(L::finite(det));
+        if (m == 0) return false;
+        const F inv_det = L::div(one, det);
+        const F tvx = L::sub(g.org[0], L::set1(p0[0])), tvy = L::sub(g.org[1], L::set1(p0[1])),
+                tvz = L::sub(g.org[2], L::set1(p0[2]));
+        const F u = L::mul(L::add(L::add(L::mul(tvx, pvx), L::mul(tvy, pvy)), L::mul(tvz, pvz)), inv_det);
+        m &= L::bits(L::ge(u, zero)) & L::bits(L::le(u, one));
+        if (m == 0) return false;
+        const F qvx = L::sub(L::mul(tvy, e1z), L::mul(tvz, e1y));
+        const F qvy = L::sub(L::mul(tvz, e1x), L::mul(tvx, e1z));
+        const F qvz = L::sub(L::mul(tvx, e1y), L::mul(tvy, e1x));
+        const F v = L::mul(L::add(L::add(L::mul(g.dir[0], qvx), L::mul(g.dir[1], qvy)), L::mul(g.dir[2], qvz)),
+                           inv_det);
+        const F t = L::mul(L::add(L::add(L::mul(e2x, qvx), L::mul(e2y, qvy)), L::mul(e2z, qvz)), inv_det);
+        m &= L::bits(L::ge(v, zero)) & L::bits(L::le(L::add(u, v), one)) & L::bits(L::ge(t, g.tmin)) &
+             L::bits(L::le(t, g.best)) & L::bits(L::finite(t));
+        if (m == 0) return false;
+        if constexpr (AnyHit) {
+            alive &= ~m;
+            mask &= ~m;
+            return false;
+        } else {
+            alignas(64) float tl[N], ul[N], vl[N];
+            L::store(tl, t);
+            L::store(ul, u);
+            L::store(vl, v);
+            bool changed = false;
+            for (; m != 0; m &= m - 1) {
+                const int lane = __builtin_ctz(m);
+                if (tl[lane] <= p.best_t[lane])
+                    changed |= keep_closest(TriangleHit{tl[lane], ul[lane], vl[lane]}, prim, p.best_t[lane], p.hit[lane]);
+            }
+            return changed;
+        }
+    }
+
+    /// The leaf's triangle test of Test on one triangle.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_one(
+        const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
+        const Group& g, std::uint32_t& alive) {
+        if constexpr (watertight) return test_triangle<AnyHit>(c, stride, prim, mask, rays, p, g, alive);
+        else return test_triangle_mt<AnyHit>(c, stride, prim, mask, p, g, alive);
+    }
+
     /// A leaf's `count` triangles at `ref` (its first block with block leaves, else its first
     /// triangle) against the lanes in `mask`. Returns true when a lane's best_t changed.
     template <bool AnyHit>
@@ -331,22 +398,22 @@ struct PacketKernels {
             for (std::uint32_t j = 0; j < count; ++j) {
                 const TriBlock4& b = blocks[j / 4];
                 const std::uint32_t lane = j % 4;
-                changed |= test_triangle<AnyHit>(&b.p[0][lane], 4, b.prim[lane], mask, rays, p, g, alive);
+                changed |= test_one<AnyHit>(&b.p[0][lane], 4, b.prim[lane], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         } else {
             const Triangle* tris = bvh.triangles().data();
             const std::uint32_t* prim_ids = bvh.prim_ids().data();
             for (std::uint32_t j = ref; j < ref + count; ++j) {
-                changed |= test_triangle<AnyHit>(&tris[j].p0.x, 1, prim_ids[j], mask, rays, p, g, alive);
+                changed |= test_one<AnyHit>(&tris[j].p0.x, 1, prim_ids[j], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         }
         return changed;
     }
 
-    /// One group: lanes of `group` share direction signs and the watertight permutation, `key`:
-    /// the signs (bit a set: negative on axis a) | 8 x the dominant axis.
+    /// One group: lanes of `group` share direction signs and (watertight) the axis permutation,
+    /// `key`: the signs (bit a set: negative on axis a) | 8 x the dominant axis (watertight).
     template <bool AnyHit>
     BOXWOOD_WIDE_TARGET static std::uint32_t trace_group(const WideBvh& bvh, const Ray* rays, PacketRays<N>& p,
                                                         std::uint32_t group, std::uint32_t key) {
@@ -362,6 +429,9 @@ struct PacketKernels {
         }
         g.tmin = L::load(p.tmin);
         g.best = L::load(p.best_t);
+        if constexpr (!watertight) {
+            for (int a = 0; a < 3; ++a) g.dir[a] = L::load(p.dir[a]);
+        } else {
         // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
         // down) and shear: float quotients, equal to WatertightRay's (it rounds the double
         // quotients, which gives the correctly rounded float ones).
@@ -375,6 +445,7 @@ struct PacketKernels {
         L::store(p.sx, g.sx);
         L::store(p.sy, g.sy);
         L::store(p.sz, L::div(L::set1(1.0f), dz));
+        }
         {
             const F inv_dir[3] = {L::load(p.inv_dir[0]), L::load(p.inv_dir[1]), L::load(p.inv_dir[2])};
             make_frustum(g, inv_dir, group, g.fr);
@@ -536,9 +607,11 @@ struct PacketKernels {
                 group &= neg ? negative[a] : ~negative[a];
                 key |= neg << a;
             }
-            const int kz = (dominant[0] >> lead & 1u) ? 0 : (dominant[1] >> lead & 1u) ? 1 : 2;
-            group &= dominant[kz];
-            key |= std::uint32_t(kz) << 3;
+            if constexpr (watertight) {
+                const int kz = (dominant[0] >> lead & 1u) ? 0 : (dominant[1] >> lead & 1u) ? 1 : 2;
+                group &= dominant[kz];
+                key |= std::uint32_t(kz) << 3;
+            }
             packet &= ~group;
             result |= trace_group<AnyHit>(bvh, rays, p, group, key);
             if constexpr (!AnyHit)
@@ -557,16 +630,22 @@ struct PacketKernels {
     }
 };
 
-/// The packet kernels of one ISA for width 4 or 8: PacketLanes<N> are its lane operations
-/// (rays), PacketLanes<8> also the frustum's over the 8 children of a node (ScalarLanes<4> for 4).
-template <template <int> class PacketLanes>
-WideBvh::PacketKernelSet select_packet_kernels(int width) {
-    using K4_8 = PacketKernels<4, 8, PacketLanes<8>, ScalarLanes<4>>;
-    using K4_16 = PacketKernels<4, 16, PacketLanes<16>, ScalarLanes<4>>;
-    using K8_8 = PacketKernels<8, 8, PacketLanes<8>, PacketLanes<8>>;
-    using K8_16 = PacketKernels<8, 16, PacketLanes<16>, PacketLanes<8>>;
+/// The packet kernels of one ISA for width 4 or 8 and one triangle test: PacketLanes<N> are its
+/// lane operations (rays), PacketLanes<8> also the frustum's over the 8 children of a node
+/// (ScalarLanes<4> for 4).
+template <template <int> class PacketLanes, TriangleTest Test>
+WideBvh::PacketKernelSet select_packet_kernels_for(int width) {
+    using K4_8 = PacketKernels<4, 8, PacketLanes<8>, ScalarLanes<4>, Test>;
+    using K4_16 = PacketKernels<4, 16, PacketLanes<16>, ScalarLanes<4>, Test>;
+    using K8_8 = PacketKernels<8, 8, PacketLanes<8>, PacketLanes<8>, Test>;
+    using K8_16 = PacketKernels<8, 16, PacketLanes<16>, PacketLanes<8>, Test>;
     if (width == 4) return {&K4_8::intersect, &K4_8::occluded, &K4_16::intersect, &K4_16::occluded};
     return {&K8_8::intersect, &K8_8::occluded, &K8_16::intersect, &K8_16::occluded};
+}
+template <template <int> class PacketLanes>
+WideBvh::PacketKernelSet select_packet_kernels(int width, TriangleTest test) {
+    return test == TriangleTest::watertight ? select_packet_kernels_for<PacketLanes, TriangleTest::watertight>(width)
+                                            : select_packet_kernels_for<PacketLanes, TriangleTest::moller_trumbore>(width);
 }
 
 }  // namespace boxwood::bvh

@@ -10,9 +10,9 @@ WideBvh::KernelSet wide_kernels_scalar(int width, TriangleTest test);  ///< kern
 WideBvh::KernelSet wide_kernels_avx2(int width, TriangleTest test);    ///< kernels_avx2.cpp
 WideBvh::KernelSet wide_kernels_avx512(int width, TriangleTest test);  ///< kernels_avx512.cpp
 
-/// Packet kernels (watertight test only), one function per ISA translation unit.
-WideBvh::PacketKernelSet packet_kernels_scalar(int width);  ///< packet_scalar.cpp
-WideBvh::PacketKernelSet packet_kernels_avx2(int width);    ///< packet_avx2.cpp
-WideBvh::PacketKernelSet packet_kernels_avx512(int width);  ///< packet_avx512.cpp
+/// Packet kernels, one function per ISA translation unit.
+WideBvh::PacketKernelSet packet_kernels_scalar(int width, TriangleTest test);  ///< packet_scalar.cpp
+WideBvh::PacketKernelSet packet_kernels_avx2(int width, TriangleTest test);    ///< packet_avx2.cpp
+WideBvh::PacketKernelSet packet_kernels_avx512(int width, TriangleTest test);  ///< packet_avx512.cpp
 
 }  // namespace boxwood::bvh
