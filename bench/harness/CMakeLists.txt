@@ -26,27 +26,22 @@ else()
   message(STATUS "boxwood bench: built WITHOUT Embree (--vs embree will report that)")
 endif()
 
-# Build provenance for the report: commit (at configure time), compiler flags, build type.
-find_package(Git QUIET)
-set(BOXWOOD_GIT_COMMIT "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE commit
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE commit_status)
-  if(commit_status EQUAL 0 AND commit)
-    set(BOXWOOD_GIT_COMMIT "${commit}")
-    execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
-                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE dirty ERROR_QUIET)
-    if(dirty)
-      set(BOXWOOD_GIT_COMMIT "${commit}-dirty")
-    endif()
-  endif()
-endif()
+# Build provenance for the report: commit (refreshed at every build: git_commit.cmake writes
+# git_commit.h, replaced only when it changes), compiler flags, build type.
+set(git_commit_header ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.h)
+add_custom_target(boxwood_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${git_commit_header}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/git_commit.cmake
+  BYPRODUCTS ${git_commit_header}
+  COMMENT "boxwood bench: stamping the git commit"
+  VERBATIM)
+add_dependencies(boxwood_bench_harness boxwood_git_commit)
+target_include_directories(boxwood_bench_harness PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
 set(flags "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}} -ffp-contract=off")
 if(BOXWOOD_NATIVE)
   string(APPEND flags " -march=native")
 endif()
 string(STRIP "${flags}" flags)
-set_source_files_properties(report.cpp PROPERTIES COMPILE_DEFINITIONS
-  "BOXWOOD_GIT_COMMIT=\"${BOXWOOD_GIT_COMMIT}\";BOXWOOD_CXX_FLAGS=\"${flags}\";BOXWOOD_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+set_source_files_properties(report.cpp PROPERTIES OBJECT_DEPENDS ${git_commit_header} COMPILE_DEFINITIONS
+  "BOXWOOD_CXX_FLAGS=\"${flags}\";BOXWOOD_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "bench_harness.h"
+#include "git_commit.h"  // generated at build time (git_commit.cmake)
 
 #ifndef BOXWOOD_GIT_COMMIT
 #define BOXWOOD_GIT_COMMIT "unknown"
