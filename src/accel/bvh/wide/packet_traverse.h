@@ -156,6 +156,9 @@ struct alignas(64) PacketRays {
 struct Frustum {
     bool enabled = false;  ///< every lane's reciprocals finite and nonzero (no 0 * inf)
     float org_lo[3], org_hi[3];
+    /// The end of the origin interval that gives the near (far) plane's smallest (largest)
+    /// distance: org_hi (org_lo) where the group's direction is positive, else the other.
+    float near_org[3], far_org[3];
     float near_lo[3], near_hi[3];  ///< inv_dir_near over the lanes
     float far_lo[3], far_hi[3];    ///< inv_dir_far over the lanes
     float tmin_lo = 0.0f;
@@ -190,22 +193,19 @@ struct PacketKernels {
     /// ends of the lanes' intervals of org and inv bound every lane's t (the extreme of the four
     /// corner products): entry >= the largest lower bound, exit <= the smallest upper bound. When
     /// the bounds cross, every lane's own test fails. Child-parallel (CL has W lanes).
+    /// The group's reciprocals share one sign per axis, so round(plane - org) * inv is monotonic
+    /// in org too: the extreme over the four corners is the extreme of the two products at one
+    /// end of the origin interval (Frustum::near_org / far_org), the same value in two products.
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline std::uint32_t frustum_test(const WideNode<W>& node,
                                                                                         const Group& g, float* t_lo) {
         using C = typename CL::F;
         const Frustum& f = g.fr;
         C t0 = CL::set1(f.tmin_lo), t1 = CL::set1(f.best_hi);
         for (int a = 0; a < 3; ++a) {
-            const C pn = CL::load(node.bounds[g.near_row[a]]);
-            const C xn_lo = CL::sub(pn, CL::set1(f.org_hi[a])), xn_hi = CL::sub(pn, CL::set1(f.org_lo[a]));
-            const C in_lo = CL::set1(f.near_lo[a]), in_hi = CL::set1(f.near_hi[a]);
-            const C near_lo = CL::min(CL::min(CL::mul(xn_lo, in_lo), CL::mul(xn_lo, in_hi)),
-                                      CL::min(CL::mul(xn_hi, in_lo), CL::mul(xn_hi, in_hi)));
-            const C pf = CL::load(node.bounds[g.far_row[a]]);
-            const C xf_lo = CL::sub(pf, CL::set1(f.org_hi[a])), xf_hi = CL::sub(pf, CL::set1(f.org_lo[a]));
-            const C if_lo = CL::set1(f.far_lo[a]), if_hi = CL::set1(f.far_hi[a]);
-            const C far_hi = CL::max(CL::max(CL::mul(xf_lo, if_lo), CL::mul(xf_lo, if_hi)),
-                                     CL::max(CL::mul(xf_hi, if_lo), CL::mul(xf_hi, if_hi)));
+            const C xn = CL::sub(CL::load(node.bounds[g.near_row[a]]), CL::set1(f.near_org[a]));
+            const C near_lo = CL::min(CL::mul(xn, CL::set1(f.near_lo[a])), CL::mul(xn, CL::set1(f.near_hi[a])));
+            const C xf = CL::sub(CL::load(node.bounds[g.far_row[a]]), CL::set1(f.far_org[a]));
+            const C far_hi = CL::max(CL::mul(xf, CL::set1(f.far_lo[a])), CL::mul(xf, CL::set1(f.far_hi[a])));
             t0 = CL::max(near_lo, t0);
             t1 = CL::min(far_hi, t1);
         }
@@ -245,6 +245,9 @@ struct PacketKernels {
         for (int a = 0; a < 3; ++a) {
             f.org_lo[a] = L::reduce_min(g.org[a], group);
             f.org_hi[a] = L::reduce_max(g.org[a], group);
+            const bool negative = g.near_row[a] != a;  // the group's direction sign on this axis
+            f.near_org[a] = negative ? f.org_lo[a] : f.org_hi[a];
+            f.far_org[a] = negative ? f.org_hi[a] : f.org_lo[a];
             // inv_near and inv_far are the lane's inv_dir times a positive constant; rounding
             // is monotonic, so their extremes are the scaled extremes of inv_dir (same bits).
             const float inv_lo = L::reduce_min(inv_dir[a], group), inv_hi = L::reduce_max(inv_dir[a], group);
