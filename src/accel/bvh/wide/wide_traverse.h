@@ -138,6 +138,9 @@ struct WideKernels {
         std::uint32_t current = 0;
         for (;;) {
             const WideNode<W>& node = nodes[current];
+            // The child and count line is read only after the box test: request it with the
+            // bounds' lines rather than after them.
+            __builtin_prefetch(&node.child[0]);
             if constexpr (Count) visited++;
             alignas(64) float t_entry[W];
             unsigned mask = NodeTest::test(node, rd, tmin, best_t, t_entry);
