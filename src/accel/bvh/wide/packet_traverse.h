@@ -148,7 +148,7 @@ struct alignas(64) PacketRays {
     float tmin[N];
     float best_t[N];                      ///< closest hit so far (starts at tmax)
     float sx[N], sy[N], sz[N];            ///< watertight shear of the lane's group (WatertightRay)
-    Hit hit[N];
+    Hit* hit;  ///< closest hit: the caller's hits (lane k at hit[k]), written in place
 };
 
 /// The group's frustum: interval bounds over its lanes of the slab test's inputs, so one
@@ -575,7 +575,12 @@ struct PacketKernels {
         }
         std::uint32_t packet = valid & ~exact;
         if (packet == 0) return result;
-        for (std::uint32_t m = packet; m != 0; m &= m - 1) p.hit[__builtin_ctz(m)] = Hit{};
+        if constexpr (!AnyHit) {
+            p.hit = hits;
+            // A plain loop over the lanes (unrolled; a bit-scan loop measured 20% of an empty packet).
+            for (int lane = 0; lane < N; ++lane)
+                if (packet >> lane & 1u) hits[lane] = Hit{};
+        }
         // RayBoxPrecomp's reciprocals, vectorized (IEEE division and products: the same bits).
         for (int a = 0; a < 3; ++a) {
             const F inv = L::div(L::set1(1.0f), d[a]);
@@ -617,8 +622,6 @@ struct PacketKernels {
             }
             packet &= ~group;
             result |= trace_group<AnyHit>(bvh, rays, p, group, key);
-            if constexpr (!AnyHit)
-                for (std::uint32_t m = group; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = p.hit[__builtin_ctz(m)];
         }
         return result;
     }
