@@ -165,7 +165,7 @@ struct Frustum {
     float best_hi = 0.0f;          ///< the largest closest-hit-so-far among the lanes
 };
 
-template <int W, int N, class L, class CL, TriangleTest Test>
+template <int W, int N, class L, class CL, TriangleTest Test, class LH>
 struct PacketKernels {
     static constexpr bool watertight = Test == TriangleTest::watertight;
     using F = typename L::F;
@@ -182,7 +182,6 @@ struct PacketKernels {
     struct Group {
         F org[3], inv_near[3], inv_far[3], tmin, best;  ///< best: the lanes' closest hits so far
         F sx, sy;     ///< watertight: the lanes' shear
-        F dir[3];     ///< moller-trumbore: the lanes' directions
         int near_row[3], far_row[3];
         int kx, ky, kz;
         Frustum fr;
@@ -328,65 +327,78 @@ struct PacketKernels {
     /// One triangle (as test_triangle) with intersect_moller_trumbore()'s operations per lane, in
     /// its order (e1, e2, pvec = dir x e2, det, 1 / det, u, qvec = tvec x e1, v, t; the triangle's
     /// own e1 and e2 in scalar floats, the same values in every lane), so a lane passes exactly
-    /// when the scalar test accepts, with its t, u and v. g.best can lag behind p.best_t inside a
-    /// leaf, so a lane's t is checked against its own closest hit before keep_closest().
-    template <bool AnyHit>
+    /// when the scalar test accepts, with its t, u and v. Runs on NL lanes from lane `first` with
+    /// the lane operations LL (all N lanes with L, or one half with LH), reading the lanes' rays
+    /// and closest hits from p.
+    template <bool AnyHit, class LL, int NL>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle_mt(
-        const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, PacketRays<N>& p, const Group& g,
+        const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, PacketRays<N>& p, int first,
         std::uint32_t& alive) {
-        const F zero = L::set1(0.0f), one = L::set1(1.0f);
+        using FL = typename LL::F;
+        const FL zero = LL::set1(0.0f), one = LL::set1(1.0f);
+        const std::uint32_t lanes = NL == 32 ? ~0u : (1u << NL) - 1u;
         const float p0[3] = {c[0], c[stride], c[2 * stride]};
         const float e1[3] = {c[3 * stride] - p0[0], c[4 * stride] - p0[1], c[5 * stride] - p0[2]};
         const float e2[3] = {c[6 * stride] - p0[0], c[7 * stride] - p0[1], c[8 * stride] - p0[2]};
-        const F e1x = L::set1(e1[0]), e1y = L::set1(e1[1]), e1z = L::set1(e1[2]);
-        const F e2x = L::set1(e2[0]), e2y = L::set1(e2[1]), e2z = L::set1(e2[2]);
-        const F pvx = L::sub(L::mul(g.dir[1], e2z), L::mul(g.dir[2], e2y));
-        const F pvy = L::sub(L::mul(g.dir[2], e2x), L::mul(g.dir[0], e2z));
-        const F pvz = L::sub(L::mul(g.dir[0], e2y), L::mul(g.dir[1], e2x));
-        const F det = L::add(L::add(L::mul(e1x, pvx), L::mul(e1y, pvy)), L::mul(e1z, pvz));
-        std::uint32_t m = mask & L::bits(L::neq(det, zero)) & L::bits(L::finite(det));
+        const FL e1x = LL::set1(e1[0]), e1y = LL::set1(e1[1]), e1z = LL::set1(e1[2]);
+        const FL e2x = LL::set1(e2[0]), e2y = LL::set1(e2[1]), e2z = LL::set1(e2[2]);
+        const FL dx = LL::load(p.dir[0] + first), dy = LL::load(p.dir[1] + first), dz = LL::load(p.dir[2] + first);
+        const FL pvx = LL::sub(LL::mul(dy, e2z), LL::mul(dz, e2y));
+        const FL pvy = LL::sub(LL::mul(dz, e2x), LL::mul(dx, e2z));
+        const FL pvz = LL::sub(LL::mul(dx, e2y), LL::mul(dy, e2x));
+        const FL det = LL::add(LL::add(LL::mul(e1x, pvx), LL::mul(e1y, pvy)), LL::mul(e1z, pvz));
+        std::uint32_t m = (mask >> first) & lanes & LL::bits(LL::neq(det, zero)) & LL::bits(LL::finite(det));
         if (m == 0) return false;
-        const F inv_det = L::div(one, det);
-        const F tvx = L::sub(g.org[0], L::set1(p0[0])), tvy = L::sub(g.org[1], L::set1(p0[1])),
-                tvz = L::sub(g.org[2], L::set1(p0[2]));
-        const F u = L::mul(L::add(L::add(L::mul(tvx, pvx), L::mul(tvy, pvy)), L::mul(tvz, pvz)), inv_det);
-        m &= L::bits(L::ge(u, zero)) & L::bits(L::le(u, one));
+        const FL inv_det = LL::div(one, det);
+        const FL tvx = LL::sub(LL::load(p.org[0] + first), LL::set1(p0[0]));
+        const FL tvy = LL::sub(LL::load(p.org[1] + first), LL::set1(p0[1]));
+        const FL tvz = LL::sub(LL::load(p.org[2] + first), LL::set1(p0[2]));
+        const FL u = LL::mul(LL::add(LL::add(LL::mul(tvx, pvx), LL::mul(tvy, pvy)), LL::mul(tvz, pvz)), inv_det);
+        m &= LL::bits(LL::ge(u, zero)) & LL::bits(LL::le(u, one));
         if (m == 0) return false;
-        const F qvx = L::sub(L::mul(tvy, e1z), L::mul(tvz, e1y));
-        const F qvy = L::sub(L::mul(tvz, e1x), L::mul(tvx, e1z));
-        const F qvz = L::sub(L::mul(tvx, e1y), L::mul(tvy, e1x));
-        const F v = L::mul(L::add(L::add(L::mul(g.dir[0], qvx), L::mul(g.dir[1], qvy)), L::mul(g.dir[2], qvz)),
-                           inv_det);
-        const F t = L::mul(L::add(L::add(L::mul(e2x, qvx), L::mul(e2y, qvy)), L::mul(e2z, qvz)), inv_det);
-        m &= L::bits(L::ge(v, zero)) & L::bits(L::le(L::add(u, v), one)) & L::bits(L::ge(t, g.tmin)) &
-             L::bits(L::le(t, g.best)) & L::bits(L::finite(t));
+        const FL qvx = LL::sub(LL::mul(tvy, e1z), LL::mul(tvz, e1y));
+        const FL qvy = LL::sub(LL::mul(tvz, e1x), LL::mul(tvx, e1z));
+        const FL qvz = LL::sub(LL::mul(tvx, e1y), LL::mul(tvy, e1x));
+        const FL v = LL::mul(LL::add(LL::add(LL::mul(dx, qvx), LL::mul(dy, qvy)), LL::mul(dz, qvz)), inv_det);
+        const FL t = LL::mul(LL::add(LL::add(LL::mul(e2x, qvx), LL::mul(e2y, qvy)), LL::mul(e2z, qvz)), inv_det);
+        // Against each lane's own closest hit so far (p.best_t is current; g.best can lag).
+        m &= LL::bits(LL::ge(v, zero)) & LL::bits(LL::le(LL::add(u, v), one)) &
+             LL::bits(LL::ge(t, LL::load(p.tmin + first))) & LL::bits(LL::le(t, LL::load(p.best_t + first))) &
+             LL::bits(LL::finite(t));
         if (m == 0) return false;
         if constexpr (AnyHit) {
-            alive &= ~m;
-            mask &= ~m;
+            alive &= ~(m << first);
+            mask &= ~(m << first);
             return false;
         } else {
-            alignas(64) float tl[N], ul[N], vl[N];
-            L::store(tl, t);
-            L::store(ul, u);
-            L::store(vl, v);
+            alignas(64) float tl[NL], ul[NL], vl[NL];
+            LL::store(tl, t);
+            LL::store(ul, u);
+            LL::store(vl, v);
             bool changed = false;
             for (; m != 0; m &= m - 1) {
-                const int lane = __builtin_ctz(m);
-                if (tl[lane] <= p.best_t[lane])
-                    changed |= keep_closest(TriangleHit{tl[lane], ul[lane], vl[lane]}, prim, p.best_t[lane], p.hit[lane]);
+                const int k = __builtin_ctz(m), lane = first + k;
+                changed |= keep_closest(TriangleHit{tl[k], ul[k], vl[k]}, prim, p.best_t[lane], p.hit[lane]);
             }
             return changed;
         }
     }
 
-    /// The leaf's triangle test of Test on one triangle.
+    /// The leaf's triangle test of Test on one triangle. Moller-Trumbore with 16 lanes: when
+    /// only one half of the lanes is active, on that half alone (8-lane operations LH).
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_one(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
         const Group& g, std::uint32_t& alive) {
-        if constexpr (watertight) return test_triangle<AnyHit>(c, stride, prim, mask, rays, p, g, alive);
-        else return test_triangle_mt<AnyHit>(c, stride, prim, mask, p, g, alive);
+        if constexpr (watertight) {
+            return test_triangle<AnyHit>(c, stride, prim, mask, rays, p, g, alive);
+        } else {
+            if constexpr (N == 16) {
+                if ((mask >> 8) == 0) return test_triangle_mt<AnyHit, LH, 8>(c, stride, prim, mask, p, 0, alive);
+                if ((mask & 0xFFu) == 0) return test_triangle_mt<AnyHit, LH, 8>(c, stride, prim, mask, p, 8, alive);
+            }
+            return test_triangle_mt<AnyHit, L, N>(c, stride, prim, mask, p, 0, alive);
+        }
     }
 
     /// A leaf's `count` triangles at `ref` (its first block with block leaves, else its first
@@ -432,9 +444,7 @@ struct PacketKernels {
         }
         g.tmin = L::load(p.tmin);
         g.best = L::load(p.best_t);
-        if constexpr (!watertight) {
-            for (int a = 0; a < 3; ++a) g.dir[a] = L::load(p.dir[a]);
-        } else {
+        if constexpr (watertight) {
         // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
         // down) and shear: float quotients, equal to WatertightRay's (it rounds the double
         // quotients, which gives the correctly rounded float ones).
@@ -638,13 +648,14 @@ struct PacketKernels {
 
 /// The packet kernels of one ISA for width 4 or 8 and one triangle test: PacketLanes<N> are its
 /// lane operations (rays), PacketLanes<8> also the frustum's over the 8 children of a node
-/// (ScalarLanes<4> for 4).
+/// (ScalarLanes<4> for 4) and the half-packet operations of 16 lanes.
 template <template <int> class PacketLanes, TriangleTest Test>
 WideBvh::PacketKernelSet select_packet_kernels_for(int width) {
-    using K4_8 = PacketKernels<4, 8, PacketLanes<8>, ScalarLanes<4>, Test>;
-    using K4_16 = PacketKernels<4, 16, PacketLanes<16>, ScalarLanes<4>, Test>;
-    using K8_8 = PacketKernels<8, 8, PacketLanes<8>, PacketLanes<8>, Test>;
-    using K8_16 = PacketKernels<8, 16, PacketLanes<16>, PacketLanes<8>, Test>;
+    using H = PacketLanes<8>;
+    using K4_8 = PacketKernels<4, 8, PacketLanes<8>, ScalarLanes<4>, Test, H>;
+    using K4_16 = PacketKernels<4, 16, PacketLanes<16>, ScalarLanes<4>, Test, H>;
+    using K8_8 = PacketKernels<8, 8, PacketLanes<8>, PacketLanes<8>, Test, H>;
+    using K8_16 = PacketKernels<8, 16, PacketLanes<16>, PacketLanes<8>, Test, H>;
     if (width == 4) return {&K4_8::intersect, &K4_8::occluded, &K4_16::intersect, &K4_16::occluded};
     return {&K8_8::intersect, &K8_8::occluded, &K8_16::intersect, &K8_16::occluded};
 }
