@@ -4,14 +4,18 @@
 set(commit "unknown")
 find_package(Git QUIET)
 if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
-                  WORKING_DIRECTORY ${SOURCE_DIR} OUTPUT_VARIABLE head
+  execute_process(COMMAND "${GIT_EXECUTABLE}" rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY "${SOURCE_DIR}" OUTPUT_VARIABLE head
                   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE head_status)
   if(head_status EQUAL 0 AND head)
     set(commit "${head}")
-    execute_process(COMMAND ${GIT_EXECUTABLE} status --porcelain --untracked-files=no
-                    WORKING_DIRECTORY ${SOURCE_DIR} OUTPUT_VARIABLE dirty ERROR_QUIET)
-    if(dirty)
+    # --no-optional-locks: a build must not take .git/index.lock from a concurrent git command.
+    execute_process(COMMAND "${GIT_EXECUTABLE}" --no-optional-locks status --porcelain --untracked-files=no
+                    WORKING_DIRECTORY "${SOURCE_DIR}" OUTPUT_VARIABLE dirty ERROR_QUIET
+                    RESULT_VARIABLE status_status)
+    if(NOT status_status EQUAL 0)
+      set(commit "${head}-unknown-state")
+    elseif(dirty)
       set(commit "${head}-dirty")
     endif()
   endif()

@@ -24,7 +24,9 @@ const std::vector<test::AccelCase>& cases() { return test::accel_cases(); }
 
 using Config = std::tuple<int, SimdIsa, int, TriangleTest>;  // BVH width, ISA, packet size, test
 
-/// Cases Moller-Trumbore is not held to (as in the wide suite): it is not watertight.
+/// Cases the Moller-Trumbore runs skip, as the wide suite does: those that need a watertight
+/// test (closed meshes hit at edges and vertices), and the bunny, whose Moller-Trumbore
+/// reference costs ~15 s (Moller-Trumbore packets see the bunny in CameraTilesAgree).
 bool skip_for(TriangleTest test, const test::AccelCase& c) {
     return test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only || c.name == "bunny");
 }
@@ -42,8 +44,8 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
     if (!simd_isa_supported(isa)) GTEST_SKIP() << "this CPU lacks " << to_string(isa);
     if (test::sanitized_build && isa == SimdIsa::scalar && packet != 5)
         GTEST_SKIP() << "under sanitizers the scalar twin runs 5-lane packets only (its template is the same for 16)";
-    if (triangle_test == TriangleTest::moller_trumbore && packet != 16 && packet != 5)
-        GTEST_SKIP() << "Moller-Trumbore runs 16- and 5-lane packets (both kernels; the traversal is the watertight one's)";
+    if (triangle_test == TriangleTest::moller_trumbore && packet == 13)
+        GTEST_SKIP() << "Moller-Trumbore runs 16-, 8- and 5-lane packets (the traversal code is shared with watertight)";
     // Leaves of one triangle (more nodes per lane) for the full sizes; partial sizes with 4.
     const std::vector<int> leaf_sizes = packet == 8 || packet == 16 ? std::vector<int>{1, 4} : std::vector<int>{4};
     for (int leaf_size : leaf_sizes) {
@@ -59,7 +61,9 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
             if (test::sanitized_build && isa == SimdIsa::scalar && cases()[ci].real_scan) continue;
             SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
             const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
-            ASSERT_NE(dynamic_cast<const WideBvh*>(accel.get()), nullptr);
+            const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+            ASSERT_NE(wide, nullptr);
+            ASSERT_TRUE(wide->has_packet_kernels()) << "the generic loop would answer: nothing of the kernels tested";
             test::check_packets_against_brute(*accel, ci, options.triangle_test, packet);
         }
     }

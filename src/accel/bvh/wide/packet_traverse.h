@@ -7,8 +7,9 @@
 /// algorithm. Each ISA's translation unit defines BOXWOOD_WIDE_TARGET before including this.
 ///
 /// Exactness (bit-identical to the single-ray kernels and brute force):
-///  - Lane constants are the single-ray ones: RayBoxPrecomp's reciprocals and WatertightRay's
-///    permutation and shear, the same IEEE operations lane by lane (checked in debug builds).
+///  - Lane constants are the single-ray ones: RayBoxPrecomp's reciprocals and (watertight)
+///    WatertightRay's permutation and shear, the same IEEE operations lane by lane (checked in
+///    debug builds).
 ///  - A node's children are culled for the whole group by an interval test that bounds every
 ///    lane's own slab test (frustum_test(): it only removes children no lane could enter); a
 ///    leaf's triangles are tested for the lanes whose own slab test (intersect_box()'s operations,
@@ -23,7 +24,7 @@
 ///    does not depend on the order triangles are met in.
 ///  - Lanes are grouped so that a group shares its direction signs (which planes are near) and,
 ///    watertight, its axis permutation; mixed packets run one traversal per group. Invalid rays
-///    miss; rays that need_exact_traversal() (tmin < 0, denormal direction) take the single-ray
+///    miss; rays that needs_single_ray() (tmin < 0, a direction component below 1e-37) take the single-ray
 ///    kernel, which owns that case.
 #include <algorithm>
 #include <cmath>
@@ -585,6 +586,7 @@ struct PacketKernels {
         }
         std::uint32_t packet = valid & ~exact;
         if (packet == 0) return result;
+        p.hit = nullptr;  // any hit: never written
         if constexpr (!AnyHit) {
             p.hit = hits;
             // A plain loop over the lanes (unrolled; a bit-scan loop measured 20% of an empty packet).

@@ -138,8 +138,8 @@ struct WideKernels {
         std::uint32_t current = 0;
         for (;;) {
             const WideNode<W>& node = nodes[current];
-            // The child and count line is read only after the box test: request it with the
-            // bounds' lines rather than after them.
+            // The child and count line (W = 8; at W = 4 it is the last bounds line) is read only
+            // after the box test: request it with the bounds' lines rather than after them.
             __builtin_prefetch(&node.child[0]);
             if constexpr (Count) visited++;
             alignas(64) float t_entry[W];
