@@ -208,8 +208,12 @@ TEST(CliBench, CameraLookingAwayTimesOnlyPrimaryRays) {
         EXPECT_FALSE(row["mrays_per_s"].contains("diffuse"));
         EXPECT_FALSE(row["mrays_per_s"].contains("shadow"));
         EXPECT_TRUE(row["mrays_per_s"].contains("primary"));
-        if (row.contains("ratio_to_embree")) EXPECT_FALSE(row["ratio_to_embree"].contains("shadow"));
-        if (row.contains("counts")) EXPECT_FALSE(row["counts"].contains("diffuse"));  // no 0/0 counts
+        if (row.contains("ratio_to_embree")) {
+            EXPECT_FALSE(row["ratio_to_embree"].contains("shadow"));
+        }
+        if (row.contains("counts")) {
+            EXPECT_FALSE(row["counts"].contains("diffuse"));  // no 0/0 counts
+        }
     }
     const CliResult table = run_cli("bench " + args);
     ASSERT_EQ(table.status, 0) << table.err;

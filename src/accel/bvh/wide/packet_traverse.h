@@ -264,36 +264,45 @@ struct PacketKernels {
     }
 
     /// One triangle (coordinate k at c[k * stride]: p0 x y z, p1, p2) against the lanes in
-    /// `mask` (watertight test; see the file comment). With AnyHit, lanes that hit leave `alive`
-    /// and `mask`. Returns true when a lane's best_t changed.
-    template <bool AnyHit>
+    /// `mask` (watertight test; see the file comment), on NL lanes from lane `first` with the
+    /// lane operations LL (all N lanes with L, or one half with LH), reading the lanes' origins
+    /// and shear from p. With AnyHit, lanes that hit leave `alive` and `mask`. Returns true when
+    /// a lane's best_t changed.
+    template <bool AnyHit, class LL, int NL>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
-        const Group& g, std::uint32_t& alive) {
-        const F zero = L::set1(0.0f);
+        const Group& g, int first, std::uint32_t& alive) {
+        using FL = typename LL::F;
+        using ML = typename LL::M;
+        const FL zero = LL::set1(0.0f);
+        const std::uint32_t lanes_in = ((mask >> first) & (NL == 32 ? ~0u : (1u << NL) - 1u));
+        const FL ox = LL::load(p.org[g.kx] + first), oy = LL::load(p.org[g.ky] + first),
+                 oz = LL::load(p.org[g.kz] + first);
+        const FL sx = LL::load(p.sx + first), sy = LL::load(p.sy + first);
         // a = p0 - org (then b, c) in the permuted axes, sheared: intersect_watertight's floats.
-        const F a_z = L::sub(L::set1(c[(0 + g.kz) * stride]), g.org[g.kz]);
-        const F b_z = L::sub(L::set1(c[(3 + g.kz) * stride]), g.org[g.kz]);
-        const F c_z = L::sub(L::set1(c[(6 + g.kz) * stride]), g.org[g.kz]);
-        const F ax = L::sub(L::sub(L::set1(c[(0 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, a_z));
-        const F ay = L::sub(L::sub(L::set1(c[(0 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, a_z));
-        const F bx = L::sub(L::sub(L::set1(c[(3 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, b_z));
-        const F by = L::sub(L::sub(L::set1(c[(3 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, b_z));
-        const F cx = L::sub(L::sub(L::set1(c[(6 + g.kx) * stride]), g.org[g.kx]), L::mul(g.sx, c_z));
-        const F cy = L::sub(L::sub(L::set1(c[(6 + g.ky) * stride]), g.org[g.ky]), L::mul(g.sy, c_z));
-        const F eu = L::sub(L::mul(cx, by), L::mul(cy, bx));
-        const F ev = L::sub(L::mul(ax, cy), L::mul(ay, cx));
-        const F ew = L::sub(L::mul(bx, ay), L::mul(by, ax));
-        const F det = L::add(L::add(eu, ev), ew);
-        const M any_zero = L::m_or(L::m_or(L::eq(eu, zero), L::eq(ev, zero)), L::eq(ew, zero));
-        const M neg = L::m_or(L::m_or(L::lt(eu, zero), L::lt(ev, zero)), L::lt(ew, zero));
-        const M pos = L::m_or(L::m_or(L::gt(eu, zero), L::gt(ev, zero)), L::gt(ew, zero));
+        const FL a_z = LL::sub(LL::set1(c[(0 + g.kz) * stride]), oz);
+        const FL b_z = LL::sub(LL::set1(c[(3 + g.kz) * stride]), oz);
+        const FL c_z = LL::sub(LL::set1(c[(6 + g.kz) * stride]), oz);
+        const FL ax = LL::sub(LL::sub(LL::set1(c[(0 + g.kx) * stride]), ox), LL::mul(sx, a_z));
+        const FL ay = LL::sub(LL::sub(LL::set1(c[(0 + g.ky) * stride]), oy), LL::mul(sy, a_z));
+        const FL bx = LL::sub(LL::sub(LL::set1(c[(3 + g.kx) * stride]), ox), LL::mul(sx, b_z));
+        const FL by = LL::sub(LL::sub(LL::set1(c[(3 + g.ky) * stride]), oy), LL::mul(sy, b_z));
+        const FL cx = LL::sub(LL::sub(LL::set1(c[(6 + g.kx) * stride]), ox), LL::mul(sx, c_z));
+        const FL cy = LL::sub(LL::sub(LL::set1(c[(6 + g.ky) * stride]), oy), LL::mul(sy, c_z));
+        const FL eu = LL::sub(LL::mul(cx, by), LL::mul(cy, bx));
+        const FL ev = LL::sub(LL::mul(ax, cy), LL::mul(ay, cx));
+        const FL ew = LL::sub(LL::mul(bx, ay), LL::mul(by, ax));
+        const FL det = LL::add(LL::add(eu, ev), ew);
+        const ML any_zero = LL::m_or(LL::m_or(LL::eq(eu, zero), LL::eq(ev, zero)), LL::eq(ew, zero));
+        const ML neg = LL::m_or(LL::m_or(LL::lt(eu, zero), LL::lt(ev, zero)), LL::lt(ew, zero));
+        const ML pos = LL::m_or(LL::m_or(LL::gt(eu, zero), LL::gt(ev, zero)), LL::gt(ew, zero));
         // Lanes the scalar test itself decides: an exact zero edge function (its double
         // re-evaluation) or a sum that is not finite (its all-double path).
-        const std::uint32_t special = (L::bits(any_zero) | ~L::bits(L::finite(det))) & mask;
+        const std::uint32_t special = (LL::bits(any_zero) | ~LL::bits(LL::finite(det))) & lanes_in;
         // The other lanes the ray passes through: the scalar test would take the same float
         // decision, then compute t, u, v in double (inside_known).
-        const std::uint32_t inside = ~L::bits(L::m_and(neg, pos)) & L::bits(L::neq(det, zero)) & mask & ~special;
+        const std::uint32_t inside =
+            ~LL::bits(LL::m_and(neg, pos)) & LL::bits(LL::neq(det, zero)) & lanes_in & ~special;
         if ((special | inside) == 0) return false;
         // The triangle's own floats (copies), so the scalar code needs no other memory.
         const Triangle tri{{c[0], c[stride], c[2 * stride]},
@@ -301,7 +310,7 @@ struct PacketKernels {
                            {c[6 * stride], c[7 * stride], c[8 * stride]}};
         bool changed = false;
         for (std::uint32_t lanes = special | inside; lanes != 0; lanes &= lanes - 1) {
-            const int lane = __builtin_ctz(lanes);
+            const int k = __builtin_ctz(lanes), lane = first + k;
             WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
             w.kx = g.kx;
             w.ky = g.ky;
@@ -311,7 +320,7 @@ struct PacketKernels {
             w.sz = p.sz[lane];
             w.set_double_shear(rays[lane]);
             TriangleHit h;
-            const bool hit = (special >> lane & 1u)
+            const bool hit = (special >> k & 1u)
                                  ? intersect_watertight(rays[lane], w, tri, p.best_t[lane], h)
                                  : detail::intersect_watertight_double(rays[lane], w, tri, p.best_t[lane], h, true);
             if (!hit) continue;
@@ -385,14 +394,19 @@ struct PacketKernels {
         }
     }
 
-    /// The leaf's triangle test of Test on one triangle. Moller-Trumbore with 16 lanes: when
-    /// only one half of the lanes is active, on that half alone (8-lane operations LH).
+    /// The leaf's triangle test of Test on one triangle; with 16 lanes of which only one half is
+    /// active, on that half alone (8-lane operations LH).
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_one(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
         const Group& g, std::uint32_t& alive) {
         if constexpr (watertight) {
-            return test_triangle<AnyHit>(c, stride, prim, mask, rays, p, g, alive);
+            if constexpr (N == 16) {
+                if ((mask >> 8) == 0) return test_triangle<AnyHit, LH, 8>(c, stride, prim, mask, rays, p, g, 0, alive);
+                if ((mask & 0xFFu) == 0)
+                    return test_triangle<AnyHit, LH, 8>(c, stride, prim, mask, rays, p, g, 8, alive);
+            }
+            return test_triangle<AnyHit, L, N>(c, stride, prim, mask, rays, p, g, 0, alive);
         } else {
             if constexpr (N == 16) {
                 if ((mask >> 8) == 0) return test_triangle_mt<AnyHit, LH, 8>(c, stride, prim, mask, p, 0, alive);
