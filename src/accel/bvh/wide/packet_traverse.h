@@ -182,7 +182,6 @@ struct PacketKernels {
     /// The registers one group's traversal keeps: the lane constants as vectors.
     struct Group {
         F org[3], inv_near[3], inv_far[3], tmin, best;  ///< best: the lanes' closest hits so far
-        F sx, sy;     ///< watertight: the lanes' shear
         int near_row[3], far_row[3];
         int kx, ky, kz;
         Frustum fr;
@@ -468,10 +467,8 @@ struct PacketKernels {
         g.ky = g.kx == 2 ? 0 : g.kx + 1;
         if (key >> g.kz & 1u) std::swap(g.kx, g.ky);
         const F dz = L::load(p.dir[g.kz]);
-        g.sx = L::div(L::load(p.dir[g.kx]), dz);
-        g.sy = L::div(L::load(p.dir[g.ky]), dz);
-        L::store(p.sx, g.sx);
-        L::store(p.sy, g.sy);
+        L::store(p.sx, L::div(L::load(p.dir[g.kx]), dz));
+        L::store(p.sy, L::div(L::load(p.dir[g.ky]), dz));
         L::store(p.sz, L::div(L::set1(1.0f), dz));
         }
         {
