@@ -61,9 +61,9 @@ TEST_P(PacketVsBrute, AgreesLaneByLane) {
             if (test::sanitized_build && isa == SimdIsa::scalar && cases()[ci].real_scan) continue;
             SCOPED_TRACE(cases()[ci].name + " leaf_size " + std::to_string(leaf_size));
             const std::unique_ptr<Accel> accel = build_accel(cases()[ci].triangles, options);
-            const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
-            ASSERT_NE(wide, nullptr);
-            ASSERT_TRUE(wide->has_packet_kernels()) << "the generic loop would answer: nothing of the kernels tested";
+            // A WideBvh always answers packets with its ISA's packet kernels (the constructor
+            // checks they are set; it has no generic-loop fallback).
+            ASSERT_NE(dynamic_cast<const WideBvh*>(accel.get()), nullptr);
             test::check_packets_against_brute(*accel, ci, options.triangle_test, packet);
         }
     }

@@ -327,13 +327,13 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_, options.triangle_test); break;
         default: packet_ = bvh::packet_kernels_scalar(width_, options.triangle_test); break;
     }
+    BOXWOOD_CHECK(packet_.intersect8 && packet_.occluded8 && packet_.intersect16 && packet_.occluded16);
 }
 
 void WideBvh::intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const {
     BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays) && hits.size() >= rays.size());
     if (rays.empty()) return;
     const PacketIntersectFn fn = rays.size() <= 8 ? packet_.intersect8 : packet_.intersect16;
-    if (!fn) return Accel::intersect_packet(rays, active, hits);
     fn(*this, rays.data(), int(rays.size()), active, hits.data());
 }
 
@@ -341,7 +341,6 @@ std::uint32_t WideBvh::occluded_packet(std::span<const Ray> rays, std::uint32_t 
     BOXWOOD_CHECK(rays.size() <= std::size_t(max_packet_rays));
     if (rays.empty()) return 0;
     const PacketOccludedFn fn = rays.size() <= 8 ? packet_.occluded8 : packet_.occluded16;
-    if (!fn) return Accel::occluded_packet(rays, active);
     return fn(*this, rays.data(), int(rays.size()), active);
 }
 

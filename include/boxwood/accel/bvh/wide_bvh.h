@@ -55,8 +55,6 @@ public:
     /// Packet traversal (8 lanes for up to 8 rays, else 16) with the BVH's triangle test.
     void intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const override;
     std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const override;
-    /// True when the ISA's packet kernels answer the packet calls (not the generic loop).
-    bool has_packet_kernels() const { return packet_.intersect16 != nullptr; }
 
     int width() const { return width_; }
     SimdIsa isa() const { return isa_; }
@@ -108,7 +106,7 @@ private:
     IntersectFn intersect_fn_ = nullptr;
     OccludedFn occluded_fn_ = nullptr;
     CountedFn counted_fn_ = nullptr;
-    PacketKernelSet packet_;  ///< the ISA's packet kernels for the triangle test
+    PacketKernelSet packet_;  ///< the ISA's packet kernels for the triangle test (never null)
 };
 
 }  // namespace boxwood

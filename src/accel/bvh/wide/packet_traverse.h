@@ -189,12 +189,11 @@ struct PacketKernels {
 
     /// Bit i set unless no lane of the group can enter child i. Each lane's slab test computes
     /// t = round(round(plane - org) * inv); rounding is monotonic, so the same operations on the
-    /// ends of the lanes' intervals of org and inv bound every lane's t (the extreme of the four
-    /// corner products): entry >= the largest lower bound, exit <= the smallest upper bound. When
-    /// the bounds cross, every lane's own test fails. Child-parallel (CL has W lanes).
-    /// The group's reciprocals share one sign per axis, so round(plane - org) * inv is monotonic
-    /// in org too: the extreme over the four corners is the extreme of the two products at one
-    /// end of the origin interval (Frustum::near_org / far_org), the same value in two products.
+    /// ends of the lanes' intervals of org and inv bound every lane's t: entry >= the largest
+    /// lower bound, exit <= the smallest upper bound. When the bounds cross, every lane's own
+    /// test fails. The group's reciprocals share one sign per axis, so t is monotonic in org
+    /// too, and the extreme over the interval's corners is that of the two products at one end
+    /// of the origin interval (Frustum::near_org / far_org). Child-parallel (CL has W lanes).
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline std::uint32_t frustum_test(const WideNode<W>& node,
                                                                                         const Group& g, float* t_lo) {
         using C = typename CL::F;
@@ -274,7 +273,7 @@ struct PacketKernels {
         using FL = typename LL::F;
         using ML = typename LL::M;
         const FL zero = LL::set1(0.0f);
-        const std::uint32_t lanes_in = ((mask >> first) & (NL == 32 ? ~0u : (1u << NL) - 1u));
+        const std::uint32_t lanes_in = (mask >> first) & ((1u << NL) - 1u);
         const FL ox = LL::load(p.org[g.kx] + first), oy = LL::load(p.org[g.ky] + first),
                  oz = LL::load(p.org[g.kz] + first);
         const FL sx = LL::load(p.sx + first), sy = LL::load(p.sy + first);
@@ -310,7 +309,7 @@ struct PacketKernels {
         bool changed = false;
         for (std::uint32_t lanes = special | inside; lanes != 0; lanes &= lanes - 1) {
             const int k = __builtin_ctz(lanes), lane = first + k;
-            WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the group's vectors
+            WatertightRay w;  // the lane's WatertightRay(rays[lane]), from the packet's arrays
             w.kx = g.kx;
             w.ky = g.ky;
             w.kz = g.kz;
@@ -345,7 +344,7 @@ struct PacketKernels {
         std::uint32_t& alive) {
         using FL = typename LL::F;
         const FL zero = LL::set1(0.0f), one = LL::set1(1.0f);
-        const std::uint32_t lanes = NL == 32 ? ~0u : (1u << NL) - 1u;
+        const std::uint32_t lanes = (1u << NL) - 1u;
         const float p0[3] = {c[0], c[stride], c[2 * stride]};
         const float e1[3] = {c[3 * stride] - p0[0], c[4 * stride] - p0[1], c[5 * stride] - p0[2]};
         const float e2[3] = {c[6 * stride] - p0[0], c[7 * stride] - p0[1], c[8 * stride] - p0[2]};
@@ -393,8 +392,9 @@ struct PacketKernels {
         }
     }
 
-    /// The leaf's triangle test of Test on one triangle; with 16 lanes of which only one half is
-    /// active, on that half alone (8-lane operations LH).
+    /// One triangle against the lanes in `mask`: with 16 lanes of which only one half is active,
+    /// on that half alone (8-lane operations LH), else on all N. (One shared dispatcher over
+    /// both tests measured 2.5% slower on bunny packet16, so each test has its own branch.)
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_one(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
@@ -459,17 +459,17 @@ struct PacketKernels {
         g.tmin = L::load(p.tmin);
         g.best = L::load(p.best_t);
         if constexpr (watertight) {
-        // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
-        // down) and shear: float quotients, equal to WatertightRay's (it rounds the double
-        // quotients, which gives the correctly rounded float ones).
-        g.kz = int(key >> 3);
-        g.kx = g.kz == 2 ? 0 : g.kz + 1;
-        g.ky = g.kx == 2 ? 0 : g.kx + 1;
-        if (key >> g.kz & 1u) std::swap(g.kx, g.ky);
-        const F dz = L::load(p.dir[g.kz]);
-        L::store(p.sx, L::div(L::load(p.dir[g.kx]), dz));
-        L::store(p.sy, L::div(L::load(p.dir[g.ky]), dz));
-        L::store(p.sz, L::div(L::set1(1.0f), dz));
+            // WatertightRay's permutation (z the dominant axis, x and y swapped when it points
+            // down) and shear: float quotients, equal to WatertightRay's (it rounds the double
+            // quotients, which gives the correctly rounded float ones).
+            g.kz = int(key >> 3);
+            g.kx = g.kz == 2 ? 0 : g.kz + 1;
+            g.ky = g.kx == 2 ? 0 : g.kx + 1;
+            if (key >> g.kz & 1u) std::swap(g.kx, g.ky);
+            const F dz = L::load(p.dir[g.kz]);
+            L::store(p.sx, L::div(L::load(p.dir[g.kx]), dz));
+            L::store(p.sy, L::div(L::load(p.dir[g.ky]), dz));
+            L::store(p.sz, L::div(L::set1(1.0f), dz));
         }
         {
             const F inv_dir[3] = {L::load(p.inv_dir[0]), L::load(p.inv_dir[1]), L::load(p.inv_dir[2])};
@@ -597,9 +597,8 @@ struct PacketKernels {
         }
         std::uint32_t packet = valid & ~exact;
         if (packet == 0) return result;
-        p.hit = nullptr;  // any hit: never written
+        p.hit = AnyHit ? nullptr : hits;  // any hit writes no hits
         if constexpr (!AnyHit) {
-            p.hit = hits;
             // A plain loop over the lanes (unrolled; a bit-scan loop measured 20% of an empty packet).
             for (int lane = 0; lane < N; ++lane)
                 if (packet >> lane & 1u) hits[lane] = Hit{};
