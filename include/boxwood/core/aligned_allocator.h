@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <new>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -19,16 +20,24 @@ namespace boxwood {
 
 inline constexpr std::size_t huge_page_bytes = std::size_t(2) << 20;
 
-template <typename T, std::size_t Alignment = 64>
+/// With ValueInit false, resize() leaves new elements default-initialised (for trivial types:
+/// unwritten), for arrays that are filled right after, in parallel: no serial zeroing pass, and
+/// the pages are first touched by the threads that fill them.
+template <typename T, std::size_t Alignment = 64, bool ValueInit = true>
 struct AlignedAllocator {
     using value_type = T;
     template <typename U>
     struct rebind {
-        using other = AlignedAllocator<U, Alignment>;
+        using other = AlignedAllocator<U, Alignment, ValueInit>;
     };
     AlignedAllocator() = default;
     template <typename U>
-    AlignedAllocator(const AlignedAllocator<U, Alignment>&) {}
+    AlignedAllocator(const AlignedAllocator<U, Alignment, ValueInit>&) {}
+    template <typename U, typename... Args>
+    void construct(U* p, Args&&... args) {
+        if constexpr (sizeof...(Args) == 0 && !ValueInit) ::new (static_cast<void*>(p)) U;
+        else ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
     T* allocate(std::size_t n) {
         const std::size_t bytes = n * sizeof(T);
         void* p = ::operator new(bytes, std::align_val_t(alignment_for(bytes)));
@@ -39,7 +48,7 @@ struct AlignedAllocator {
     }
     void deallocate(T* p, std::size_t n) { ::operator delete(p, std::align_val_t(alignment_for(n * sizeof(T)))); }
     template <typename U>
-    bool operator==(const AlignedAllocator<U, Alignment>&) const { return true; }
+    bool operator==(const AlignedAllocator<U, Alignment, ValueInit>&) const { return true; }
 
 private:
     /// The alignment of an allocation of `bytes` (the same in allocate and deallocate).

@@ -2,6 +2,7 @@
 /// \file build_binary.h
 /// The binary BVH build shared by Bvh and WideBvh: drop degenerate triangles, run the builder,
 /// flatten, reorder the triangles into leaf order.
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -22,5 +23,8 @@ struct BinaryBuild {
 
 /// Builds with options.builder on options.threads threads (0 = all cores).
 BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options);
+
+/// Runs fn() with every parallel step inside it (oneTBB) on `threads` threads (0 = all cores).
+void run_on_threads(int threads, const std::function<void()>& fn);
 
 }  // namespace boxwood::bvh

@@ -161,12 +161,16 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
 
 }  // namespace
 
+void run_on_threads(int threads, const std::function<void()>& fn) {
+    if (threads <= 0) return fn();
+    tbb::task_arena arena(threads);
+    arena.execute(fn);
+}
+
 BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options) {
     // Every parallel step of the build (oneTBB) runs in an arena of options.threads threads.
-    if (options.threads <= 0) return build_binary_here(triangles, options);
-    tbb::task_arena arena(options.threads);
     BinaryBuild out;
-    arena.execute([&] { out = build_binary_here(triangles, options); });
+    run_on_threads(options.threads, [&] { out = build_binary_here(triangles, options); });
     return out;
 }
 

@@ -6,6 +6,9 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
 #include "build_binary.h"
@@ -43,26 +46,32 @@ template <int W>
 class Collapser {
 public:
     /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order).
-    Collapser(const BvhNodeArray& bin, std::vector<WideNode<W>>& out,
-              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks, const std::vector<Triangle>& tris,
+    Collapser(const BvhNodeArray& bin, bvh::UninitVector<WideNode<W>>& out,
+              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, const std::vector<Triangle>& tris,
               const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
         : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
-        out_.reserve(bin_.size() / (W - 1) + 1);  // a wide node stands for up to W - 1 binary inner nodes
-        if (blocks_) {  // exactly: one block per started 4 triangles of each leaf (a guess over-reserved)
-            std::size_t count = 0;
-            for (const BvhNode& b : bin_) count += b.is_leaf() ? (b.count() + 3) / 4 : 0;
-            blocks_->reserve(count);
-        }
         if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
-            const std::uint32_t root = new_node();
-            set_child(root, 0, 0, leaf_ref(bin_[0].index, bin_[0].count()), bin_[0].count());
+            const std::uint32_t count = bin_[0].count();
+            out_.resize(1);
+            if (blocks_) blocks_->resize((count + 3) / 4);
+            init_node(0);
+            set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0), count);
             return;
         }
-        compute_costs();
-        emit(0);
+        root_area_ = box_of(bin_[0]).surface_area();
+        if (!std::isfinite(root_area_)) root_area_ = 0.0;
+        first_.resize(bin_.size());  // every entry is written by compute_costs before it is read
+        count_.resize(bin_.size());
+        cost_.resize(bin_.size() * W);
+        sizes_.resize(bin_.size());
+        compute_costs(0, 0);
+        const Sizes total = count_sizes(0, 0);
+        out_.resize(total.nodes);
+        if (blocks_) blocks_->resize(total.blocks);
+        place(0, 0, 0, 0);
     }
 
 private:
@@ -95,38 +104,28 @@ private:
     float wide_cost(std::uint32_t n) { return area(n) * costs_.node + distribute(n, W); }
     bool as_leaf(std::uint32_t n) { return binary_leaf(n) || leaf_cost(n) <= wide_cost(n); }
 
-    /// Bottom-up (children before parents): each subtree's triangle range and cost(n, 1..W).
-    void compute_costs() {
-        std::vector<std::uint32_t> order;  // pre-order from the root, so its reverse is bottom-up
-        order.reserve(bin_.size());
-        std::vector<std::uint32_t> stack{0};
-        while (!stack.empty()) {
-            const std::uint32_t n = stack.back();
-            stack.pop_back();
-            order.push_back(n);
-            if (!binary_leaf(n)) stack.push_back(bin_[n].index), stack.push_back(bin_[n].index + 1);
+    /// Children before parents: subtree n's triangle range and cost(n, 1..W). The two subtrees
+    /// of a big node run as parallel tasks; each writes only its own nodes' entries.
+    void compute_costs(std::uint32_t n, int depth) {
+        if (binary_leaf(n)) {
+            first_[n] = bin_[n].index;
+            count_[n] = bin_[n].count();
+            const float c = leaf_cost(n);
+            for (int i = 1; i <= W; ++i) cost(n, i) = c;
+            return;
         }
-        root_area_ = box_of(bin_[0]).surface_area();
-        if (!std::isfinite(root_area_)) root_area_ = 0.0;
-        first_.assign(bin_.size(), 0);
-        count_.assign(bin_.size(), 0);
-        cost_.assign(bin_.size() * W, no_cost);
-        for (auto it = order.rbegin(); it != order.rend(); ++it) {
-            const std::uint32_t n = *it;
-            if (binary_leaf(n)) {
-                first_[n] = bin_[n].index;
-                count_[n] = bin_[n].count();
-                const float c = leaf_cost(n);
-                for (int i = 1; i <= W; ++i) cost(n, i) = c;
-                continue;
-            }
-            const std::uint32_t l = bin_[n].index, r = l + 1;
-            BOXWOOD_DCHECK(first_[r] == first_[l] + count_[l]);  // flatten() keeps subtrees contiguous
-            first_[n] = first_[l];
-            count_[n] = count_[l] + count_[r];
-            cost(n, 1) = std::min(leaf_cost(n), wide_cost(n));
-            for (int i = 2; i <= W; ++i) cost(n, i) = std::min(cost(n, i - 1), distribute(n, i));
+        const std::uint32_t l = bin_[n].index, r = l + 1;
+        if (depth < cost_parallel_depth && bin_.size() >= 2 * parallel_triangles) {
+            tbb::parallel_invoke([&] { compute_costs(l, depth + 1); }, [&] { compute_costs(r, depth + 1); });
+        } else {
+            compute_costs(l, depth + 1);
+            compute_costs(r, depth + 1);
         }
+        BOXWOOD_DCHECK(first_[r] == first_[l] + count_[l]);  // flatten() keeps subtrees contiguous
+        first_[n] = first_[l];
+        count_[n] = count_[l] + count_[r];
+        cost(n, 1) = std::min(leaf_cost(n), wide_cost(n));
+        for (int i = 2; i <= W; ++i) cost(n, i) = std::min(cost(n, i - 1), distribute(n, i));
     }
 
     /// The binary nodes that become the children of the wide node standing for subtree n when it
@@ -143,16 +142,14 @@ private:
         gather(bin_[n].index + 1, slots - left_slots, kids, count);
     }
 
-    std::uint32_t new_node() {
-        WideNode<W> n;
+    void init_node(std::uint32_t index) {
+        WideNode<W>& n = out_[index];
         for (int i = 0; i < W; ++i) {
             for (int k = 0; k < 3; ++k) n.bounds[k][i] = infinity;
             for (int k = 3; k < 6; ++k) n.bounds[k][i] = -infinity;
             n.child[i] = WideNode<W>::empty_slot;
             n.count[i] = 0;
         }
-        out_.push_back(n);
-        return std::uint32_t(out_.size() - 1);
     }
 
     void set_child(std::uint32_t node, int slot, std::uint32_t bin_index, std::uint32_t child, std::uint32_t count) {
@@ -166,32 +163,80 @@ private:
         n.count[slot] = count;
     }
 
-    /// Emits the wide node standing for binary inner node `inner`; returns its index.
-    std::uint32_t emit(std::uint32_t inner) {
-        const std::uint32_t me = new_node();
-        std::uint32_t kids[W];
-        int n = 0;
-        int left_slots = 1;
+    /// The children of the wide node standing for binary inner node `inner`, in order.
+    int kids_of(std::uint32_t inner, std::uint32_t* kids) {
+        int n = 0, left_slots = 1;
         distribute(inner, W, &left_slots);
         gather(bin_[inner].index, left_slots, kids, n);
         gather(bin_[inner].index + 1, W - left_slots, kids, n);
+        return n;
+    }
+    std::uint32_t leaf_blocks(std::uint32_t b) const { return blocks_ ? (count_[b] + 3) / 4 : 0; }
+    /// Big subtrees run as parallel tasks (count_ is known once compute_costs has run).
+    bool in_parallel(std::uint32_t inner, int depth) const {
+        return depth < parallel_depth && count_[inner] >= parallel_triangles;
+    }
+
+    /// Wide nodes and blocks of the wide subtree rooted at binary inner node `inner` (itself
+    /// included), stored in sizes_ for place().
+    struct Sizes {
+        std::uint32_t nodes = 0, blocks = 0;
+    };
+    Sizes count_sizes(std::uint32_t inner, int depth) {
+        std::uint32_t kids[W];
+        const int n = kids_of(inner, kids);
+        auto count_kid = [&](int k) {
+            if (!as_leaf(kids[k])) count_sizes(kids[k], depth + 1);
+        };
+        if (in_parallel(inner, depth)) tbb::parallel_for(0, n, count_kid);
+        else for (int k = 0; k < n; ++k) count_kid(k);
+        Sizes s{1, 0};
         for (int k = 0; k < n; ++k) {
-            const std::uint32_t b = kids[k];
-            if (as_leaf(b)) {
-                set_child(me, k, b, leaf_ref(first_[b], count_[b]), count_[b]);
+            if (as_leaf(kids[k])) {
+                s.blocks += leaf_blocks(kids[k]);
             } else {
-                const std::uint32_t child = emit(b);  // may reallocate out_: index, not reference
-                set_child(me, k, b, child, 0);
+                s.nodes += sizes_[kids[k]].nodes;
+                s.blocks += sizes_[kids[k]].blocks;
             }
         }
-        return me;
+        sizes_[inner] = s;
+        return s;
+    }
+
+    /// Writes the wide node standing for binary inner node `inner` at out_[node], its
+    /// descendants after it and its leaves' blocks from blocks_[block] on: the depth-first
+    /// order (parents before children, children in binary-tree order, a child's subtree before
+    /// its next sibling) a one-by-one emission gives, with offsets from sizes_.
+    void place(std::uint32_t inner, std::uint32_t node, std::uint32_t block, int depth) {
+        init_node(node);
+        std::uint32_t kids[W], node_at[W], block_at[W];
+        const int n = kids_of(inner, kids);
+        std::uint32_t next_node = node + 1, next_block = block;
+        for (int k = 0; k < n; ++k) {
+            const std::uint32_t b = kids[k];
+            node_at[k] = next_node;
+            block_at[k] = next_block;
+            if (as_leaf(b)) {
+                next_block += leaf_blocks(b);
+                set_child(node, k, b, leaf_ref(first_[b], count_[b], block_at[k]), count_[b]);
+            } else {
+                next_node += sizes_[b].nodes;
+                next_block += sizes_[b].blocks;
+                set_child(node, k, b, node_at[k], 0);
+            }
+        }
+        auto place_kid = [&](int k) {
+            if (!as_leaf(kids[k])) place(kids[k], node_at[k], block_at[k], depth + 1);
+        };
+        if (in_parallel(inner, depth)) tbb::parallel_for(0, n, place_kid);
+        else for (int k = 0; k < n; ++k) place_kid(k);
     }
 
     /// The leaf of triangles [first, first + count) in leaf order: `first` itself, or (with
-    /// blocks) the index of its first block, made here.
-    std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count) {
+    /// blocks) `first_block`, where its blocks are written here.
+    std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count, std::uint32_t first_block) {
         if (!blocks_) return first;
-        const auto first_block = std::uint32_t(blocks_->size());
+        std::uint32_t at = first_block;
         for (std::uint32_t base = 0; base < count; base += 4) {
             TriBlock4 b{};
             for (int lane = 0; lane < 4; ++lane) {
@@ -207,26 +252,30 @@ private:
                     b.tri[lane] = b.prim[lane] = invalid_prim;
                 }
             }
-            blocks_->push_back(b);
+            (*blocks_)[at++] = b;
         }
         return first_block;
     }
 
     const BvhNodeArray& bin_;
-    std::vector<WideNode<W>>& out_;
-    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>>* blocks_;
+    bvh::UninitVector<WideNode<W>>& out_;  ///< every node written by place()
+    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
     const std::vector<Triangle>& tris_;
     const std::vector<std::uint32_t>& prims_;
     CollapseCosts costs_;
-    std::vector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
-    std::vector<float> cost_;                    ///< cost(n, slots), W per binary node
+    static constexpr int cost_parallel_depth = 8;  ///< compute_costs: tasks in the top levels only
+    static constexpr int parallel_depth = 16;             ///< place(): tasks only in the top levels...
+    static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
+    bvh::UninitVector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
+    bvh::UninitVector<float> cost_;                    ///< cost(n, slots), W per binary node
+    bvh::UninitVector<Sizes> sizes_;                   ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
 };
 
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
 /// inner node's box is the one its parent stores (the root's: the union of its children).
 template <int W>
-void wide_tree_stats(const std::vector<WideNode<W>>& nodes, AccelStats& stats) {
+void wide_tree_stats(const bvh::UninitVector<WideNode<W>>& nodes, AccelStats& stats) {
     stats.nodes = stats.leaves = stats.max_depth = 0;
     stats.sah_cost = 0.0;
     if (nodes.empty()) return;
@@ -289,14 +338,17 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     block_leaves_ = isa_ != SimdIsa::scalar;
     auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     const CollapseCosts costs;
+    // The collapse runs its big subtrees in parallel too, on the build's threads.
     if (width_ == 4) {
-        std::vector<WideNode<4>> wide;
-        Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run();
+        bvh::UninitVector<WideNode<4>> wide;
+        bvh::run_on_threads(options.threads,
+                            [&] { Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run(); });
         built.nodes = {};  // before store() copies the wide nodes: a lower peak
         store(wide);
     } else {
-        std::vector<WideNode<8>> wide;
-        Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run();
+        bvh::UninitVector<WideNode<8>> wide;
+        bvh::run_on_threads(options.threads,
+                            [&] { Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run(); });
         built.nodes = {};
         store(wide);
     }

@@ -94,11 +94,11 @@ private:
     struct alignas(64) Line {
         unsigned char bytes[64];
     };
-    std::vector<Line, AlignedAllocator<Line, 64>> node_storage_;
+    std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;  ///< filled by a copy once sized
     std::size_t node_count_ = 0;
     std::vector<Triangle> triangles_;
     std::vector<std::uint32_t> prim_ids_;
-    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64>> blocks_;
+    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>> blocks_;  ///< every block written by the collapse
     bool block_leaves_ = false;
     int width_ = 8;
     SimdIsa isa_ = SimdIsa::scalar;
