@@ -28,6 +28,7 @@ using simd::Float4;
 constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
 constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
+constexpr std::uint32_t block_partition_threshold = 512;  // nodes this big partition block-wise
 
 /// A primitive's box and index in one 32-byte record, so binning and partitioning stream
 /// through one contiguous array (Embree's layout): the index rides in lane 3 of `lo_index`.
@@ -230,6 +231,41 @@ private:
                                         Box4 centroids[2]) {
         PrimRef* refs = refs_.data();
         std::uint32_t i = begin, j = end;
+        if (end - begin >= block_partition_threshold) {
+            // Block partition (Edelkamp, Weiss 2016, "BlockQuicksort"): classify a block at
+            // each end without branches, noting the misplaced primitives, then swap them in
+            // pairs. The one-by-one loop below mispredicts at about every change of side.
+            constexpr int block = 128;
+            std::uint8_t off_l[block], off_r[block];
+            int num_l = 0, num_r = 0, start_l = 0, start_r = 0;
+            while (j - i > 2 * block) {
+                if (num_l == 0) {
+                    start_l = 0;
+                    for (int k = 0; k < block; ++k) off_l[num_l] = std::uint8_t(k), num_l += !goes_left(refs[i + k]);
+                }
+                if (num_r == 0) {
+                    start_r = 0;
+                    for (int k = 0; k < block; ++k) off_r[num_r] = std::uint8_t(k), num_r += goes_left(refs[j - 1 - k]);
+                }
+                const int num = std::min(num_l, num_r);
+                for (int k = 0; k < num; ++k) std::swap(refs[i + off_l[start_l + k]], refs[j - 1 - off_r[start_r + k]]);
+                num_l -= num, num_r -= num, start_l += num, start_r += num;
+                if (num_l == 0) i += block;
+                if (num_r == 0) j -= block;
+            }
+            // [begin, i) now all go left and [j, end) right; the one-by-one loop finishes
+            // [i, j), and the bounds of the two sides take one pass each.
+            for (std::uint32_t k = begin; k < i; ++k) {
+                const Float4 c = refs[k].centroid();
+                box[0].extend(refs[k].lo(), refs[k].hi);
+                centroids[0].extend(c, c);
+            }
+            for (std::uint32_t k = j; k < end; ++k) {
+                const Float4 c = refs[k].centroid();
+                box[1].extend(refs[k].lo(), refs[k].hi);
+                centroids[1].extend(c, c);
+            }
+        }
         for (;;) {
             while (i < j && goes_left(refs[i])) {
                 const Float4 c = refs[i].centroid();
