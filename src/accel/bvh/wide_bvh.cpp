@@ -66,6 +66,7 @@ public:
         first_.resize(bin_.size());  // every entry is written by compute_costs before it is read
         count_.resize(bin_.size());
         cost_.resize(bin_.size() * W);
+        area_.resize(bin_.size());
         sizes_.resize(bin_.size());
         compute_costs(0, 0);
         const Sizes total = count_sizes(0, 0);
@@ -80,9 +81,11 @@ private:
     float& cost(std::uint32_t n, int slots) { return cost_[std::size_t(n) * W + std::size_t(slots - 1)]; }
     /// Area relative to the root's, computed in double (float areas overflow for boxes near
     /// 1e19 and beyond, and costs of inf would make every choice a tie).
-    float area(std::uint32_t n) const {
+    float relative_area(std::uint32_t n) const {
         return root_area_ > 0.0 ? float(box_of(bin_[n]).surface_area() / root_area_) : 1.0f;
     }
+    /// relative_area(n), kept by compute_costs: the passes after it ask for it again and again.
+    float area(std::uint32_t n) const { return area_[n]; }
     bool binary_leaf(std::uint32_t n) const { return bin_[n].is_leaf(); }
 
     float leaf_cost(std::uint32_t n) const {
@@ -107,6 +110,7 @@ private:
     /// Children before parents: subtree n's triangle range and cost(n, 1..W). The two subtrees
     /// of a big node run as parallel tasks; each writes only its own nodes' entries.
     void compute_costs(std::uint32_t n, int depth) {
+        area_[n] = relative_area(n);
         if (binary_leaf(n)) {
             first_[n] = bin_[n].index;
             count_[n] = bin_[n].count();
@@ -268,6 +272,7 @@ private:
     static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
     bvh::UninitVector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
     bvh::UninitVector<float> cost_;                    ///< cost(n, slots), W per binary node
+    bvh::UninitVector<float> area_;                    ///< relative_area(n) per binary node
     bvh::UninitVector<Sizes> sizes_;                   ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
 };
