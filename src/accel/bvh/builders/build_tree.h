@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "boxwood/core/aligned_allocator.h"
 #include "boxwood/core/bbox.h"
 #include "boxwood/geometry/triangle.h"
 
@@ -51,27 +52,12 @@ struct BuildNode {
 };
 static_assert(sizeof(BuildNode) == 32 && std::is_trivially_default_constructible_v<BuildNode>);
 
-/// An allocator whose resize() default-initialises (leaves trivial types unwritten) instead of
+/// A vector whose resize() default-initialises (leaves trivial types unwritten) instead of
 /// zeroing: for arrays a builder overwrites anyway, so their pages are first touched by the
-/// (parallel) code that fills them, or never.
+/// (parallel) code that fills them, or never. Big ones get transparent huge pages, as the BVH's
+/// own arrays do (aligned_allocator.h): one page fault per 2 MiB instead of per 4 KiB.
 template <typename T>
-struct DefaultInitAllocator : std::allocator<T> {
-    template <typename U>
-    struct rebind {
-        using other = DefaultInitAllocator<U>;
-    };
-    using std::allocator<T>::allocator;
-    template <typename U>
-    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <typename U, typename... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-template <typename T>
-using UninitVector = std::vector<T, DefaultInitAllocator<T>>;
+using UninitVector = std::vector<T, AlignedAllocator<T, 64, false>>;
 
 /// Output of a builder: nodes (root at index 0 when non-empty) and the primitive order, a
 /// permutation of [0, n) such that every leaf's primitives are contiguous (sbvh: a primitive
