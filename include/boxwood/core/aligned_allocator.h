@@ -22,7 +22,8 @@ inline constexpr std::size_t huge_page_bytes = std::size_t(2) << 20;
 
 /// With ValueInit false, resize() leaves new elements default-initialised (for trivial types:
 /// unwritten), for arrays that are filled right after, in parallel: no serial zeroing pass, and
-/// the pages are first touched by the threads that fill them.
+/// the pages are first touched by the threads that fill them. So do vector(n) and emplace_back()
+/// with no arguments, unlike std::vector's; push_back(T{}) still writes zeros.
 template <typename T, std::size_t Alignment = 64, bool ValueInit = true>
 struct AlignedAllocator {
     using value_type = T;

@@ -107,8 +107,9 @@ private:
     float wide_cost(std::uint32_t n) { return area(n) * costs_.node + distribute(n, W); }
     bool as_leaf(std::uint32_t n) { return binary_leaf(n) || leaf_cost(n) <= wide_cost(n); }
 
-    /// Children before parents: subtree n's triangle range and cost(n, 1..W). The two subtrees
-    /// of a big node run as parallel tasks; each writes only its own nodes' entries.
+    /// Children before parents: subtree n's triangle range and cost(n, 1..W). In the top levels
+    /// of a big tree the two subtrees run as parallel tasks; each writes only its own nodes'
+    /// entries.
     void compute_costs(std::uint32_t n, int depth) {
         area_[n] = relative_area(n);
         if (binary_leaf(n)) {
@@ -184,7 +185,7 @@ private:
     /// Wide nodes and blocks of the wide subtree rooted at binary inner node `inner` (itself
     /// included), stored in sizes_ for place().
     struct Sizes {
-        std::uint32_t nodes = 0, blocks = 0;
+        std::uint32_t nodes, blocks;  // no initialisers: sizes_ is sized without a zeroing pass
     };
     Sizes count_sizes(std::uint32_t inner, int depth) {
         std::uint32_t kids[W];

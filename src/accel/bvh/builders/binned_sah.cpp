@@ -254,13 +254,16 @@ private:
                 if (num_r == 0) j -= block;
             }
             // [begin, i) now all go left and [j, end) right; the one-by-one loop finishes
-            // [i, j), and the bounds of the two sides take one pass each.
+            // [i, j), and the bounds of the two sides take one pass each. The primitives end up
+            // where the one-by-one loop alone would put them (it too swaps the k-th misplaced
+            // pair from each end).
             for (std::uint32_t k = begin; k < i; ++k) {
                 const Float4 c = refs[k].centroid();
                 box[0].extend(refs[k].lo(), refs[k].hi);
                 centroids[0].extend(c, c);
             }
-            for (std::uint32_t k = j; k < end; ++k) {
+            for (std::uint32_t k = end; k-- > j;) {  // downwards, as the loop below goes on: the
+                // same order of min/max as before, so even the sign of a zero bound is the same
                 const Float4 c = refs[k].centroid();
                 box[1].extend(refs[k].lo(), refs[k].hi);
                 centroids[1].extend(c, c);
