@@ -124,6 +124,51 @@ TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
     }
 }
 
+/// The wide collapse places nodes and leaves by precomputed offsets, in parallel: the result
+/// must be the depth-first preorder a one-by-one emission gives. Each node's first inner child
+/// follows it, every later inner child follows the previous child's whole subtree, and leaves
+/// take their blocks (SIMD ISAs) or triangles (scalar) in that same preorder, with no gap.
+template <int W>
+void expect_depth_first(const WideBvh& bvh) {
+    const WideNode<W>* nodes = bvh.nodes<W>();
+    const bool blocks = bvh.block_count() > 0;
+    std::uint32_t next_node = 0, next_leaf = 0;
+    std::function<void(std::uint32_t)> walk = [&](std::uint32_t n) {
+        ASSERT_EQ(n, next_node) << "node out of preorder";
+        ++next_node;
+        for (int i = 0; i < W; ++i) {
+            if (nodes[n].is_empty(i)) continue;
+            if (nodes[n].is_leaf(i)) {
+                ASSERT_EQ(nodes[n].child[i], next_leaf) << "leaf out of preorder";
+                next_leaf += blocks ? (nodes[n].count[i] + 3) / 4 : nodes[n].count[i];
+            } else {
+                walk(nodes[n].child[i]);
+            }
+        }
+    };
+    walk(0);
+    EXPECT_EQ(next_node, bvh.node_count());
+    EXPECT_EQ(next_leaf, blocks ? bvh.block_count() : bvh.triangles().size());
+}
+
+TEST(BvhStructure, WideCollapseIsDepthFirstAtEveryThreadCount) {
+    // Above the collapse's task thresholds (8192 binary nodes, subtrees of 4096 triangles).
+    const auto soup = test::random_soup(70000, 25);
+    for (int width : {4, 8})
+        for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::auto_})
+            for (int threads : {1, 2}) {
+                SCOPED_TRACE("width " + std::to_string(width) + " isa " + to_string(resolve_simd_isa(isa)) +
+                             " threads " + std::to_string(threads));
+                BuildOptions o;
+                o.width = width;
+                o.isa = isa;
+                o.threads = threads;
+                const WideBvh bvh(soup, o);
+                if (width == 4) expect_depth_first<4>(bvh);
+                else expect_depth_first<8>(bvh);
+            }
+}
+
 TEST(BvhStructure, SbvhBeatsSweepSahWhereTrianglesAreLong) {
     auto cost = [](const std::vector<Triangle>& tris, const char* builder) {
         BuildOptions o;

@@ -66,7 +66,7 @@ public:
         first_.resize(bin_.size());  // every entry is written by compute_costs before it is read
         count_.resize(bin_.size());
         cost_.resize(bin_.size() * W);
-        area_.resize(bin_.size());
+        leaf_.resize(bin_.size());
         sizes_.resize(bin_.size());
         compute_costs(0, 0);
         const Sizes total = count_sizes(0, 0);
@@ -81,11 +81,9 @@ private:
     float& cost(std::uint32_t n, int slots) { return cost_[std::size_t(n) * W + std::size_t(slots - 1)]; }
     /// Area relative to the root's, computed in double (float areas overflow for boxes near
     /// 1e19 and beyond, and costs of inf would make every choice a tie).
-    float relative_area(std::uint32_t n) const {
+    float area(std::uint32_t n) const {
         return root_area_ > 0.0 ? float(box_of(bin_[n]).surface_area() / root_area_) : 1.0f;
     }
-    /// relative_area(n), kept by compute_costs: the passes after it ask for it again and again.
-    float area(std::uint32_t n) const { return area_[n]; }
     bool binary_leaf(std::uint32_t n) const { return bin_[n].is_leaf(); }
 
     float leaf_cost(std::uint32_t n) const {
@@ -105,14 +103,15 @@ private:
         return best;
     }
     float wide_cost(std::uint32_t n) { return area(n) * costs_.node + distribute(n, W); }
-    bool as_leaf(std::uint32_t n) { return binary_leaf(n) || leaf_cost(n) <= wide_cost(n); }
+    /// Whether subtree n becomes one leaf of its wide parent: decided once, in compute_costs.
+    bool as_leaf(std::uint32_t n) const { return leaf_[n] != 0; }
 
     /// Children before parents: subtree n's triangle range and cost(n, 1..W). In the top levels
     /// of a big tree the two subtrees run as parallel tasks; each writes only its own nodes'
     /// entries.
     void compute_costs(std::uint32_t n, int depth) {
-        area_[n] = relative_area(n);
         if (binary_leaf(n)) {
+            leaf_[n] = 1;
             first_[n] = bin_[n].index;
             count_[n] = bin_[n].count();
             const float c = leaf_cost(n);
@@ -120,7 +119,7 @@ private:
             return;
         }
         const std::uint32_t l = bin_[n].index, r = l + 1;
-        if (depth < cost_parallel_depth && bin_.size() >= 2 * parallel_triangles) {
+        if (depth < cost_parallel_depth && bin_.size() >= cost_parallel_nodes) {
             tbb::parallel_invoke([&] { compute_costs(l, depth + 1); }, [&] { compute_costs(r, depth + 1); });
         } else {
             compute_costs(l, depth + 1);
@@ -129,7 +128,9 @@ private:
         BOXWOOD_DCHECK(first_[r] == first_[l] + count_[l]);  // flatten() keeps subtrees contiguous
         first_[n] = first_[l];
         count_[n] = count_[l] + count_[r];
-        cost(n, 1) = std::min(leaf_cost(n), wide_cost(n));
+        const float as_one_leaf = leaf_cost(n), as_wide = wide_cost(n);
+        leaf_[n] = as_one_leaf <= as_wide;
+        cost(n, 1) = std::min(as_one_leaf, as_wide);
         for (int i = 2; i <= W; ++i) cost(n, i) = std::min(cost(n, i - 1), distribute(n, i));
     }
 
@@ -268,12 +269,13 @@ private:
     const std::vector<Triangle>& tris_;
     const std::vector<std::uint32_t>& prims_;
     CollapseCosts costs_;
-    static constexpr int cost_parallel_depth = 8;  ///< compute_costs: tasks in the top levels only
+    static constexpr int cost_parallel_depth = 8;  ///< compute_costs: tasks in the top levels only,
+    static constexpr std::size_t cost_parallel_nodes = 8192;  ///< of binary trees this big
     static constexpr int parallel_depth = 16;             ///< place(): tasks only in the top levels...
     static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
     bvh::UninitVector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
     bvh::UninitVector<float> cost_;                    ///< cost(n, slots), W per binary node
-    bvh::UninitVector<float> area_;                    ///< relative_area(n) per binary node
+    bvh::UninitVector<std::uint8_t> leaf_;             ///< as_leaf(n) per binary node
     bvh::UninitVector<Sizes> sizes_;                   ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
 };
