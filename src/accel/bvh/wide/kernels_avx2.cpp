@@ -3,6 +3,8 @@
 // builds and links into portable binaries; call only when the CPU has AVX2.
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
+
+#include <cmath>
 #define BOXWOOD_WIDE_TARGET __attribute__((target("avx2")))
 #include "wide/wide_traverse.h"
 #include "wide/leaf_simd4.h"
@@ -23,8 +25,10 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
     /// plane's role for this ray, and a blend on the direction's sign picks near and far.
     template <TriangleTest Test>
     struct RayData {
+        /// inv_lo also serves as the blend mask: its sign bit is the reciprocal direction's,
+        /// RayBoxPrecomp::negative (-0.0 included), so three registers fewer hold the ray
+        /// (bunny, Moller-Trumbore, 1 thread: primary rays +3%).
         __m256 org[3], inv_lo[3], inv_hi[3];
-        __m256 hi_is_near[3];  ///< all bits set when RayBoxPrecomp::negative (1 / dir's sign bit, -0.0 included)
         LeafRay4<Test> tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
                                                            const TriangleTester<Test>& tester)
@@ -34,7 +38,7 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
                 org[a] = _mm256_set1_ps(b.box.org[a]);
                 inv_lo[a] = _mm256_set1_ps(negative ? b.box.inv_dir_far[a] : b.box.inv_dir_near[a]);
                 inv_hi[a] = _mm256_set1_ps(negative ? b.box.inv_dir_near[a] : b.box.inv_dir_far[a]);
-                hi_is_near[a] = _mm256_castsi256_ps(_mm256_set1_epi32(negative ? -1 : 0));
+                BOXWOOD_DCHECK(std::signbit(_mm256_cvtss_f32(inv_lo[a])) == negative);
             }
         }
     };
@@ -45,8 +49,8 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
             const __m256 t_lo = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a]), r.org[a]), r.inv_lo[a]);
             const __m256 t_hi =
                 _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a + 3]), r.org[a]), r.inv_hi[a]);
-            const __m256 t_near = _mm256_blendv_ps(t_lo, t_hi, r.hi_is_near[a]);
-            const __m256 t_far = _mm256_blendv_ps(t_hi, t_lo, r.hi_is_near[a]);
+            const __m256 t_near = _mm256_blendv_ps(t_lo, t_hi, r.inv_lo[a]);
+            const __m256 t_far = _mm256_blendv_ps(t_hi, t_lo, r.inv_lo[a]);
             t0 = _mm256_max_ps(t_near, t0);
             t1 = _mm256_min_ps(t_far, t1);
         }
