@@ -34,6 +34,22 @@ struct CollapseCosts {
     std::uint32_t max_leaf = 8;
 };
 
+/// W-wide nodes laid over a vector of 64-byte lines (WideBvh's node storage), so the collapse
+/// writes them where the traversal reads them: no copy after it.
+template <int W, class Lines>
+class NodeLines {
+public:
+    static_assert(sizeof(WideNode<W>) % sizeof(typename Lines::value_type) == 0);
+    static constexpr std::size_t lines_per_node = sizeof(WideNode<W>) / sizeof(typename Lines::value_type);
+    explicit NodeLines(Lines& lines) : lines_(lines) {}
+    void resize(std::size_t n) { lines_.resize(n * lines_per_node); }
+    std::size_t size() const { return lines_.size() / lines_per_node; }
+    WideNode<W>& operator[](std::size_t i) { return reinterpret_cast<WideNode<W>*>(lines_.data())[i]; }
+
+private:
+    Lines& lines_;
+};
+
 /// Collapses the flattened binary tree into W-wide nodes by dynamic programming over the
 /// binary tree (the SAH-optimal collapse of Ylitie, Karras, Laine 2017, "Efficient incoherent
 /// ray traversal on GPUs through compressed wide BVHs"): cost(n, i) is the least SAH cost of
@@ -42,11 +58,11 @@ struct CollapseCosts {
 /// node. The greedy alternative (open the largest-area child until W) fills nodes worse and
 /// never merges small subtrees into one leaf. Child order within a node follows the binary
 /// tree's order; nodes are emitted depth-first, parents before children.
-template <int W>
+template <int W, class Out>
 class Collapser {
 public:
     /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order).
-    Collapser(const BvhNodeArray& bin, bvh::UninitVector<WideNode<W>>& out,
+    Collapser(const BvhNodeArray& bin, Out& out,
               std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, const std::vector<Triangle>& tris,
               const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
         : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims), costs_(costs) {}
@@ -264,7 +280,7 @@ private:
     }
 
     const BvhNodeArray& bin_;
-    bvh::UninitVector<WideNode<W>>& out_;  ///< every node written by place()
+    Out& out_;  ///< every node written by place() (NodeLines)
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
     const std::vector<Triangle>& tris_;
     const std::vector<std::uint32_t>& prims_;
@@ -283,10 +299,10 @@ private:
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
 /// inner node's box is the one its parent stores (the root's: the union of its children).
 template <int W>
-void wide_tree_stats(const bvh::UninitVector<WideNode<W>>& nodes, AccelStats& stats) {
+void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& stats) {
     stats.nodes = stats.leaves = stats.max_depth = 0;
     stats.sah_cost = 0.0;
-    if (nodes.empty()) return;
+    if (count == 0) return;
     auto child_box = [&](const WideNode<W>& n, int i) {
         return BBox{{n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]}, {n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]}};
     };
@@ -335,31 +351,22 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     triangles_ = std::move(built.triangles);
     prim_ids_ = std::move(built.prim_ids);
 
-    auto store = [&](const auto& wide) {
-        using Node = typename std::decay_t<decltype(wide)>::value_type;
-        static_assert(sizeof(Node) % sizeof(Line) == 0);
-        node_count_ = wide.size();
-        node_storage_.resize(wide.size() * (sizeof(Node) / sizeof(Line)));
-        if (!wide.empty()) std::memcpy(node_storage_.data(), wide.data(), wide.size() * sizeof(Node));
-        wide_tree_stats(wide, stats_);
-    };
     block_leaves_ = isa_ != SimdIsa::scalar;
     auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     const CollapseCosts costs;
-    // The collapse runs its big subtrees in parallel too, on the build's threads.
-    if (width_ == 4) {
-        bvh::UninitVector<WideNode<4>> wide;
-        bvh::run_on_threads(options.threads,
-                            [&] { Collapser<4>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run(); });
-        built.nodes = {};  // before store() copies the wide nodes: a lower peak
-        store(wide);
-    } else {
-        bvh::UninitVector<WideNode<8>> wide;
-        bvh::run_on_threads(options.threads,
-                            [&] { Collapser<8>(built.nodes, wide, blocks, triangles_, prim_ids_, costs).run(); });
+    // The collapse runs its big subtrees in parallel too, on the build's threads, and writes the
+    // nodes straight into node_storage_.
+    auto collapse = [&]<int W>() {
+        NodeLines<W, decltype(node_storage_)> out(node_storage_);
+        bvh::run_on_threads(options.threads, [&] {
+            Collapser<W, decltype(out)>(built.nodes, out, blocks, triangles_, prim_ids_, costs).run();
+        });
         built.nodes = {};
-        store(wide);
-    }
+        node_count_ = out.size();
+        wide_tree_stats(nodes<W>(), node_count_, stats_);
+    };
+    if (width_ == 4) collapse.template operator()<4>();
+    else collapse.template operator()<8>();
 
     stats_.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

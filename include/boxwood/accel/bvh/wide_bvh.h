@@ -94,7 +94,7 @@ private:
     struct alignas(64) Line {
         unsigned char bytes[64];
     };
-    std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;  ///< filled by a copy once sized
+    std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;  ///< the nodes, written in place by the collapse
     std::size_t node_count_ = 0;
     std::vector<Triangle> triangles_;
     std::vector<std::uint32_t> prim_ids_;
