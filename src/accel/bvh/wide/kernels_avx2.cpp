@@ -42,9 +42,27 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
             }
         }
     };
+    static constexpr bool octant_kernels = true;
+    /// Octant >= 0: the direction's signs are known at compile time, so each axis's near and far
+    /// rows are fixed and no blend picks them (the same values as the blends give).
+    template <int Octant>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
+        if constexpr (Octant >= 0) {
+            for (int a = 0; a < 3; ++a) {
+                const bool negative = (Octant >> a & 1) != 0;
+                const __m256 t_near = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[negative ? a + 3 : a]), r.org[a]),
+                                                    negative ? r.inv_hi[a] : r.inv_lo[a]);
+                const __m256 t_far = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[negative ? a : a + 3]), r.org[a]),
+                                                   negative ? r.inv_lo[a] : r.inv_hi[a]);
+                t0 = _mm256_max_ps(t_near, t0);
+                t1 = _mm256_min_ps(t_far, t1);
+            }
+            t1 = _mm256_min_ps(_mm256_set1_ps(tmax), t1);
+            _mm256_store_ps(t_entry, t0);
+            return unsigned(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
+        }
         for (int a = 0; a < 3; ++a) {
             const __m256 t_lo = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[a]), r.org[a]), r.inv_lo[a]);
             const __m256 t_hi =
@@ -79,6 +97,7 @@ struct Avx2NodeTest<4> : SimdBlockLeaves {
             }
         }
     };
+    template <int Octant>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<4>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m128 t0 = _mm_set1_ps(tmin), t1 = _mm_set1_ps(infinity);

@@ -40,6 +40,7 @@ struct Avx512NodeTest<8> : SimdBlockLeaves {
             }
         }
     };
+    template <int Octant>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
@@ -77,6 +78,7 @@ struct Avx512NodeTest<4> : SimdBlockLeaves {
             }
         }
     };
+    template <int Octant>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<4>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
         __m128 t0 = _mm_set1_ps(tmin), t1 = _mm_set1_ps(infinity);

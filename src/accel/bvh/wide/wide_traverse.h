@@ -53,7 +53,7 @@ struct ScalarNodeTest {
         RayData(const WideRayBase& b, const Ray&, const TriangleTester<Test>&) : base(b) {}
     };
     /// Bit i set when child i's box is hit within [tmin, tmax]; t_entry[i] its entry.
-    template <class RD>
+    template <int Octant, class RD>
     [[gnu::always_inline]] static inline unsigned test(const WideNode<W>& node, const RD& rd, float tmin,
                                                       float tmax, float* t_entry) {
         const RayBoxPrecomp& r = rd.base.box;
@@ -73,6 +73,10 @@ struct ScalarNodeTest {
         return mask;
     }
 };
+
+/// Node tests with a compile-time copy per direction octant (test<Octant>, Octant >= 0).
+template <class NodeTest>
+inline constexpr bool octant_kernels = requires { requires NodeTest::octant_kernels; };
 
 template <int W, class NodeTest, TriangleTest Test>
 struct WideKernels {
@@ -119,8 +123,10 @@ struct WideKernels {
     }
 
     /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
-    /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit).
-    template <bool AnyHit, bool Count>
+    /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit). Octant >= 0:
+    /// the ray's direction signs (bit a: negative on axis a), fixed at compile time for node
+    /// tests that take it (octant_kernels); -1: read from rd.
+    template <bool AnyHit, bool Count, int Octant = -1>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk(const WideBvh& bvh, const Ray& ray,
                                                                       const RayData& rd,
                                                                       const TriangleTester<Test>& tester,
@@ -143,7 +149,7 @@ struct WideKernels {
             __builtin_prefetch(&node.child[0]);
             if constexpr (Count) visited++;
             alignas(64) float t_entry[W];
-            unsigned mask = NodeTest::test(node, rd, tmin, best_t, t_entry);
+            unsigned mask = NodeTest::template test<Octant>(node, rd, tmin, best_t, t_entry);
             bool descend = false;
             if (mask != 0) {
                 int first;
@@ -244,7 +250,23 @@ struct WideKernels {
         if (!(ray.tmin < 0.0f)) [[likely]] {  // nearly every ray: one forward walk
             const WideRayBase base(ray, RayHalf::forward);
             const RayData rd(base, ray, tester);
-            found = walk<AnyHit, Count>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters);
+            if constexpr (octant_kernels<NodeTest> && !Count) {
+                // One copy of the walk per direction octant: the node test then reads each
+                // axis's near and far planes from fixed rows, with no blend.
+                const unsigned octant = base.box.negative[0] | base.box.negative[1] << 1 | base.box.negative[2] << 2;
+                switch (octant) {
+                    case 0: found = walk<AnyHit, Count, 0>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 1: found = walk<AnyHit, Count, 1>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 2: found = walk<AnyHit, Count, 2>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 3: found = walk<AnyHit, Count, 3>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 4: found = walk<AnyHit, Count, 4>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 5: found = walk<AnyHit, Count, 5>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    case 6: found = walk<AnyHit, Count, 6>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                    default: found = walk<AnyHit, Count, 7>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
+                }
+            } else {
+                found = walk<AnyHit, Count>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters);
+            }
         } else {
             // tmin < 0: the backward half, then the forward half from 0 (ray_box.h, traverse.h).
             found = walk_half<AnyHit, Count>(bvh, ray, RayHalf::backward, ray.tmin, tester, best_t, hit, counters);
