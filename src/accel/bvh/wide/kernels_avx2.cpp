@@ -52,9 +52,10 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
         if constexpr (Octant >= 0) {
             for (int a = 0; a < 3; ++a) {
                 const bool negative = (Octant >> a & 1) != 0;
-                const __m256 t_near = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[negative ? a + 3 : a]), r.org[a]),
+                const int near_row = negative ? a + 3 : a, far_row = negative ? a : a + 3;
+                const __m256 t_near = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[near_row]), r.org[a]),
                                                     negative ? r.inv_hi[a] : r.inv_lo[a]);
-                const __m256 t_far = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[negative ? a : a + 3]), r.org[a]),
+                const __m256 t_far = _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(node.bounds[far_row]), r.org[a]),
                                                    negative ? r.inv_lo[a] : r.inv_hi[a]);
                 t0 = _mm256_max_ps(t_near, t0);
                 t1 = _mm256_min_ps(t_far, t1);
