@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
-#include <cstring>
 #include <limits>
 
 #include <tbb/parallel_for.h>

@@ -4,7 +4,7 @@
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 
-#include <cmath>
+#include <cmath>  // std::signbit in a debug check
 #define BOXWOOD_WIDE_TARGET __attribute__((target("avx2")))
 #include "wide/wide_traverse.h"
 #include "wide/leaf_simd4.h"
@@ -25,9 +25,10 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
     /// plane's role for this ray, and a blend on the direction's sign picks near and far.
     template <TriangleTest Test>
     struct RayData {
-        /// inv_lo also serves as the blend mask: its sign bit is the reciprocal direction's,
-        /// RayBoxPrecomp::negative (-0.0 included), so three registers fewer hold the ray
-        /// (bunny, Moller-Trumbore, 1 thread: primary rays +3%).
+        /// inv_lo also serves as the blend mask of the blended copy: its sign bit is the
+        /// reciprocal direction's, RayBoxPrecomp::negative (-0.0 included), so no register holds a
+        /// separate mask (bunny, Moller-Trumbore, 1 thread: primary rays +3%, measured before the
+        /// octant copies, which need no mask, took over forward rays).
         __m256 org[3], inv_lo[3], inv_hi[3];
         LeafRay4<Test> tri;
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
