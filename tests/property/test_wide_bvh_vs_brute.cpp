@@ -78,8 +78,9 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                     for (std::uint32_t k = 0; k < nblocks * 4; ++k) {
                         const TriBlock4& b = blocks[k / 4];
                         const int lane = int(k % 4);
-                        if (k >= n.count[i]) {
+                        if (k >= n.count[i]) {  // padding: no triangle, zero coordinates (det 0)
                             EXPECT_EQ(b.prim[lane], invalid_prim);
+                            for (int row = 0; row < 9; ++row) EXPECT_EQ(b.p[row][lane], 0.0f);
                             continue;
                         }
                         ASSERT_EQ(b.tri[lane], first + k);
@@ -87,8 +88,13 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                         EXPECT_EQ(b.prim[lane], wide.prim_ids()[first + k]);
                         const Triangle& t = wide.triangles()[first + k];
                         EXPECT_EQ(b.p[0][lane], t.p0.x);
-                        EXPECT_EQ(b.p[4][lane], t.p1.y);
-                        EXPECT_EQ(b.p[8][lane], t.p2.z);
+                        if (wide.edge_blocks()) {  // Moller-Trumbore: e1 = p1 - p0, e2 = p2 - p0
+                            EXPECT_EQ(b.p[4][lane], t.p1.y - t.p0.y);
+                            EXPECT_EQ(b.p[8][lane], t.p2.z - t.p0.z);
+                        } else {
+                            EXPECT_EQ(b.p[4][lane], t.p1.y);
+                            EXPECT_EQ(b.p[8][lane], t.p2.z);
+                        }
                     }
                 }
                 wide_leaves.push_back({first, n.count[i]});
@@ -211,6 +217,18 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
                 if (cases()[ci].name == "bunny") continue;  // its MT reference costs ~15 s; the binary suite has it
                 SCOPED_TRACE(cases()[ci].name + " w" + std::to_string(width) + " " + to_string(isa));
                 const auto accel = build_accel(cases()[ci].triangles, options);
+                // The SIMD ISAs' blocks hold edges: check_wide_tree checks them against the triangles.
+                const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+                ASSERT_NE(wide, nullptr);
+                EXPECT_EQ(wide->edge_blocks(), isa != SimdIsa::scalar);
+                BuildOptions binary_options = options;
+                binary_options.width = 2;
+                const Bvh binary(cases()[ci].triangles, binary_options);
+                if (width == 4) {
+                    check_wide_tree<4>(*wide, binary);
+                } else {
+                    check_wide_tree<8>(*wide, binary);
+                }
                 test::check_against_brute(*accel, ci, options.triangle_test);
             }
         }

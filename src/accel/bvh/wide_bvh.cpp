@@ -60,11 +60,12 @@ private:
 template <int W, class Out>
 class Collapser {
 public:
-    /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order).
+    /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order), in
+    /// edge form with `edges` (TriBlock4).
     Collapser(const BvhNodeArray& bin, Out& out,
-              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, const std::vector<Triangle>& tris,
-              const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
-        : bin_(bin), out_(out), blocks_(blocks), tris_(tris), prims_(prims), costs_(costs) {}
+              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, bool edges,
+              const std::vector<Triangle>& tris, const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
+        : bin_(bin), out_(out), blocks_(blocks), edges_(edges), tris_(tris), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
@@ -264,9 +265,10 @@ private:
                 const std::uint32_t i = base + std::uint32_t(lane);
                 if (i < count) {
                     const Triangle& t = tris_[first + i];
-                    const Vec3* v[3] = {&t.p0, &t.p1, &t.p2};
+                    // Edge form: the same float subtractions as intersect_moller_trumbore's.
+                    const Vec3 v[3] = {t.p0, edges_ ? t.p1 - t.p0 : t.p1, edges_ ? t.p2 - t.p0 : t.p2};
                     for (int k = 0; k < 3; ++k)
-                        for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = (*v[k])[a];
+                        for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = v[k][a];
                     b.tri[lane] = first + i;
                     b.prim[lane] = prims_[first + i];
                 } else {
@@ -281,6 +283,7 @@ private:
     const BvhNodeArray& bin_;
     Out& out_;  ///< every node written by place() (NodeLines)
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
+    bool edges_;
     const std::vector<Triangle>& tris_;
     const std::vector<std::uint32_t>& prims_;
     CollapseCosts costs_;
@@ -351,6 +354,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     prim_ids_ = std::move(built.prim_ids);
 
     block_leaves_ = isa_ != SimdIsa::scalar;
+    edge_blocks_ = block_leaves_ && options.triangle_test == TriangleTest::moller_trumbore;
     auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     const CollapseCosts costs;
     // The collapse runs its big subtrees in parallel too, on the build's threads, and writes the
@@ -358,7 +362,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     auto collapse = [&]<int W>() {
         NodeLines<W, decltype(node_storage_)> out(node_storage_);
         bvh::run_on_threads(options.threads, [&] {
-            Collapser<W, decltype(out)>(built.nodes, out, blocks, triangles_, prim_ids_, costs).run();
+            Collapser<W, decltype(out)>(built.nodes, out, blocks, edge_blocks_, triangles_, prim_ids_, costs).run();
         });
         built.nodes = {};
         node_count_ = out.size();

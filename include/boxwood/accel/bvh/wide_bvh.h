@@ -32,7 +32,10 @@ static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
 /// Four triangles of one leaf in structure-of-arrays form for the SIMD triangle test:
 /// p[3 * v + axis][lane] is vertex v's coordinate; tri[lane] is the triangle's index in
 /// triangles() (leaf order), prim[lane] its primitive id. A leaf of n triangles owns
-/// ceil(n / 4) consecutive blocks; lanes past n repeat nothing (tri = prim = invalid_prim).
+/// ceil(n / 4) consecutive blocks; lanes past n repeat nothing (tri = prim = invalid_prim,
+/// coordinates 0). With the Moller-Trumbore test (WideBvh::edge_blocks()) rows 3-8 hold the
+/// edges e1 = p1 - p0 and e2 = p2 - p0 instead of p1 and p2, the float differences the test
+/// itself would take.
 struct alignas(16) TriBlock4 {
     float p[9][4];
     std::uint32_t tri[4];
@@ -68,6 +71,8 @@ public:
     const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
     /// True when leaves reference blocks() (the SIMD ISAs) rather than triangles().
     bool block_leaves() const { return block_leaves_; }
+    /// True when the blocks hold edges (the Moller-Trumbore test; see TriBlock4).
+    bool edge_blocks() const { return edge_blocks_; }
     const TriBlock4* blocks() const { return blocks_.data(); }
     std::size_t block_count() const { return blocks_.size(); }
 
@@ -100,6 +105,7 @@ private:
     std::vector<std::uint32_t> prim_ids_;
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>> blocks_;  ///< every block written by the collapse
     bool block_leaves_ = false;
+    bool edge_blocks_ = false;
     int width_ = 8;
     SimdIsa isa_ = SimdIsa::scalar;
     AccelStats stats_;

@@ -180,9 +180,10 @@ struct MollerRay4 {
 };
 
 /// intersect_moller_trumbore (intersect_triangle.h) on the four lanes of each block of a leaf:
-/// per lane the same IEEE operations in the same order (e1, e2, pvec = dir x e2, det, 1 / det,
-/// u, qvec = tvec x e1, v, t; no fused multiply-adds under -ffp-contract=off), so a lane passes exactly when the
-/// scalar test accepts its triangle, with the same t, u and v. All lanes of a block are tested
+/// per lane the same IEEE operations in the same order (e1 and e2, taken at build time into the
+/// edge-form blocks, pvec = dir x e2, det, 1 / det, u, qvec = tvec x e1, v, t; no fused
+/// multiply-adds under -ffp-contract=off), so a lane passes exactly when the scalar test accepts
+/// its triangle, with the same t, u and v. All lanes of a block are tested
 /// against the closest hit at the block's start, then folded in with keep_closest (t <= closest
 /// so far; ties to the lowest prim), which gives the scalar loop's answer in any lane order.
 template <bool AnyHit>
@@ -192,12 +193,11 @@ template <bool AnyHit>
     const __m128 sign = _mm_set1_ps(-0.0f), inf = _mm_set1_ps(infinity);
     for (std::uint32_t base = 0; base < count; base += 4) {
         const TriBlock4& b = blocks[base / 4];
-        const unsigned valid = count - base >= 4 ? 0xFu : (1u << (count - base)) - 1u;
+        // Edge-form blocks (TriBlock4): e1 and e2 as the scalar test computes them. Padding
+        // lanes hold zeros, so their det is 0 and they fail det_ok: no lane mask is needed.
         const __m128 p0x = _mm_load_ps(b.p[0]), p0y = _mm_load_ps(b.p[1]), p0z = _mm_load_ps(b.p[2]);
-        const __m128 e1x = _mm_sub_ps(_mm_load_ps(b.p[3]), p0x), e1y = _mm_sub_ps(_mm_load_ps(b.p[4]), p0y),
-                     e1z = _mm_sub_ps(_mm_load_ps(b.p[5]), p0z);
-        const __m128 e2x = _mm_sub_ps(_mm_load_ps(b.p[6]), p0x), e2y = _mm_sub_ps(_mm_load_ps(b.p[7]), p0y),
-                     e2z = _mm_sub_ps(_mm_load_ps(b.p[8]), p0z);
+        const __m128 e1x = _mm_load_ps(b.p[3]), e1y = _mm_load_ps(b.p[4]), e1z = _mm_load_ps(b.p[5]);
+        const __m128 e2x = _mm_load_ps(b.p[6]), e2y = _mm_load_ps(b.p[7]), e2z = _mm_load_ps(b.p[8]);
         // pvec = cross(dir, e2)
         const __m128 pvx = _mm_sub_ps(_mm_mul_ps(r.dir[1], e2z), _mm_mul_ps(r.dir[2], e2y));
         const __m128 pvy = _mm_sub_ps(_mm_mul_ps(r.dir[2], e2x), _mm_mul_ps(r.dir[0], e2z));
@@ -207,7 +207,7 @@ template <bool AnyHit>
         // det != 0 and finite (NaN fails both).
         const __m128 det_ok = _mm_and_ps(_mm_cmp_ps(det, zero, _CMP_NEQ_OQ),
                                          _mm_cmp_ps(_mm_andnot_ps(sign, det), inf, _CMP_LT_OQ));
-        if ((unsigned(_mm_movemask_ps(det_ok)) & valid) == 0) continue;
+        if (_mm_movemask_ps(det_ok) == 0) continue;
         const __m128 inv_det = _mm_div_ps(one, det);
         const __m128 tvx = _mm_sub_ps(r.org[0], p0x), tvy = _mm_sub_ps(r.org[1], p0y),
                      tvz = _mm_sub_ps(r.org[2], p0z);
@@ -227,8 +227,7 @@ template <bool AnyHit>
         const __m128 t_ok =
             _mm_and_ps(_mm_and_ps(_mm_cmp_ps(t, r.tmin, _CMP_GE_OQ), _mm_cmp_ps(t, _mm_set1_ps(best_t), _CMP_LE_OQ)),
                        _mm_cmp_ps(_mm_andnot_ps(sign, t), inf, _CMP_LT_OQ));
-        const unsigned m =
-            valid & unsigned(_mm_movemask_ps(_mm_and_ps(_mm_and_ps(det_ok, u_ok), _mm_and_ps(v_ok, t_ok))));
+        const unsigned m = unsigned(_mm_movemask_ps(_mm_and_ps(_mm_and_ps(det_ok, u_ok), _mm_and_ps(v_ok, t_ok))));
         if (m == 0) continue;
         if constexpr (AnyHit) return true;
         alignas(16) float tl[4], ul[4], vl[4];

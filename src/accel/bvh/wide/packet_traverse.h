@@ -338,7 +338,7 @@ struct PacketKernels {
     /// when the scalar test accepts, with its t, u and v. Runs on NL lanes from lane `first` with
     /// the lane operations LL (all N lanes with L, or one half with LH), reading the lanes' rays
     /// and closest hits from p.
-    template <bool AnyHit, class LL, int NL>
+    template <bool AnyHit, bool Edges, class LL, int NL>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_triangle_mt(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, PacketRays<N>& p, int first,
         std::uint32_t& alive) {
@@ -346,8 +346,12 @@ struct PacketKernels {
         const FL zero = LL::set1(0.0f), one = LL::set1(1.0f);
         const std::uint32_t lanes = (1u << NL) - 1u;
         const float p0[3] = {c[0], c[stride], c[2 * stride]};
-        const float e1[3] = {c[3 * stride] - p0[0], c[4 * stride] - p0[1], c[5 * stride] - p0[2]};
-        const float e2[3] = {c[6 * stride] - p0[0], c[7 * stride] - p0[1], c[8 * stride] - p0[2]};
+        // Edges: the coordinates come from an edge-form block (TriBlock4), which holds e1 and e2.
+        float e1[3], e2[3];
+        for (int a = 0; a < 3; ++a) {
+            e1[a] = Edges ? c[(3 + a) * stride] : c[(3 + a) * stride] - p0[a];
+            e2[a] = Edges ? c[(6 + a) * stride] : c[(6 + a) * stride] - p0[a];
+        }
         const FL e1x = LL::set1(e1[0]), e1y = LL::set1(e1[1]), e1z = LL::set1(e1[2]);
         const FL e2x = LL::set1(e2[0]), e2y = LL::set1(e2[1]), e2z = LL::set1(e2[2]);
         const FL dx = LL::load(p.dir[0] + first), dy = LL::load(p.dir[1] + first), dz = LL::load(p.dir[2] + first);
@@ -395,7 +399,8 @@ struct PacketKernels {
     /// One triangle against the lanes in `mask`: with 16 lanes of which only one half is active,
     /// on that half alone (8-lane operations LH), else on all N. (One shared dispatcher over
     /// both tests measured 2.5% slower on bunny packet16, so each test has its own branch.)
-    template <bool AnyHit>
+    /// Edges: Moller-Trumbore coordinates from an edge-form block (TriBlock4).
+    template <bool AnyHit, bool Edges>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_one(
         const float* c, int stride, std::uint32_t prim, std::uint32_t& mask, const Ray* rays, PacketRays<N>& p,
         const Group& g, std::uint32_t& alive) {
@@ -408,10 +413,11 @@ struct PacketKernels {
             return test_triangle<AnyHit, L, N>(c, stride, prim, mask, rays, p, g, 0, alive);
         } else {
             if constexpr (N == 16) {
-                if ((mask >> 8) == 0) return test_triangle_mt<AnyHit, LH, 8>(c, stride, prim, mask, p, 0, alive);
-                if ((mask & 0xFFu) == 0) return test_triangle_mt<AnyHit, LH, 8>(c, stride, prim, mask, p, 8, alive);
+                if ((mask >> 8) == 0) return test_triangle_mt<AnyHit, Edges, LH, 8>(c, stride, prim, mask, p, 0, alive);
+                if ((mask & 0xFFu) == 0)
+                    return test_triangle_mt<AnyHit, Edges, LH, 8>(c, stride, prim, mask, p, 8, alive);
             }
-            return test_triangle_mt<AnyHit, L, N>(c, stride, prim, mask, p, 0, alive);
+            return test_triangle_mt<AnyHit, Edges, L, N>(c, stride, prim, mask, p, 0, alive);
         }
     }
 
@@ -424,17 +430,18 @@ struct PacketKernels {
         bool changed = false;
         if (bvh.block_leaves()) {  // the SIMD ISAs: coordinates from the leaf's TriBlock4s
             const TriBlock4* blocks = bvh.blocks() + ref;
+            BOXWOOD_DCHECK(watertight || bvh.edge_blocks());
             for (std::uint32_t j = 0; j < count; ++j) {
                 const TriBlock4& b = blocks[j / 4];
                 const std::uint32_t lane = j % 4;
-                changed |= test_one<AnyHit>(&b.p[0][lane], 4, b.prim[lane], mask, rays, p, g, alive);
+                changed |= test_one<AnyHit, true>(&b.p[0][lane], 4, b.prim[lane], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         } else {
             const Triangle* tris = bvh.triangles().data();
             const std::uint32_t* prim_ids = bvh.prim_ids().data();
             for (std::uint32_t j = ref; j < ref + count; ++j) {
-                changed |= test_one<AnyHit>(&tris[j].p0.x, 1, prim_ids[j], mask, rays, p, g, alive);
+                changed |= test_one<AnyHit, false>(&tris[j].p0.x, 1, prim_ids[j], mask, rays, p, g, alive);
                 if (AnyHit && mask == 0) break;
             }
         }
