@@ -86,15 +86,13 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                         ASSERT_EQ(b.tri[lane], first + k);
                         ASSERT_LT(b.tri[lane], wide.triangles().size());
                         EXPECT_EQ(b.prim[lane], wide.prim_ids()[first + k]);
+                        // All nine coordinates: p0, then p1 and p2, or (Moller-Trumbore) the
+                        // edges p1 - p0 and p2 - p0.
                         const Triangle& t = wide.triangles()[first + k];
-                        EXPECT_EQ(b.p[0][lane], t.p0.x);
-                        if (wide.edge_blocks()) {  // Moller-Trumbore: e1 = p1 - p0, e2 = p2 - p0
-                            EXPECT_EQ(b.p[4][lane], t.p1.y - t.p0.y);
-                            EXPECT_EQ(b.p[8][lane], t.p2.z - t.p0.z);
-                        } else {
-                            EXPECT_EQ(b.p[4][lane], t.p1.y);
-                            EXPECT_EQ(b.p[8][lane], t.p2.z);
-                        }
+                        const bool edges = wide.edge_blocks();
+                        const Vec3 v[3] = {t.p0, edges ? t.p1 - t.p0 : t.p1, edges ? t.p2 - t.p0 : t.p2};
+                        for (int row = 0; row < 9; ++row)
+                            EXPECT_EQ(b.p[row][lane], v[row / 3][row % 3]) << "row " << row << " lane " << lane;
                     }
                 }
                 wide_leaves.push_back({first, n.count[i]});
@@ -154,6 +152,15 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     }
 }
 
+/// check_wide_tree at the tree's own width.
+void check_wide_tree_any_width(const WideBvh& wide, const Bvh& binary) {
+    if (wide.width() == 4) {
+        check_wide_tree<4>(wide, binary);
+    } else {
+        check_wide_tree<8>(wide, binary);
+    }
+}
+
 using Config = std::tuple<int, SimdIsa>;
 class WideBvhVsBrute : public ::testing::TestWithParam<Config> {};
 
@@ -185,11 +192,8 @@ TEST_P(WideBvhVsBrute, AgreesRayByRay) {
                 EXPECT_EQ(wide->isa(), isa);
                 EXPECT_EQ(accel->stats().isa, to_string(isa));
                 const Bvh binary(cases()[ci].triangles, binary_options);
-                if (width == 4) {
-                    check_wide_tree<4>(*wide, binary);
-                } else {
-                    check_wide_tree<8>(*wide, binary);
-                }
+                EXPECT_EQ(wide->width(), width);
+                check_wide_tree_any_width(*wide, binary);
                 test::check_against_brute(*accel, ci, options.triangle_test);
             }
         }
@@ -224,11 +228,8 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
                 BuildOptions binary_options = options;
                 binary_options.width = 2;
                 const Bvh binary(cases()[ci].triangles, binary_options);
-                if (width == 4) {
-                    check_wide_tree<4>(*wide, binary);
-                } else {
-                    check_wide_tree<8>(*wide, binary);
-                }
+                EXPECT_EQ(wide->width(), width);
+                check_wide_tree_any_width(*wide, binary);
                 test::check_against_brute(*accel, ci, options.triangle_test);
             }
         }
