@@ -54,3 +54,5 @@ boxwood_add_test_suite(image)
 
 # The sbvh's reference clipping is a private header of the BVH builders.
 target_include_directories(test_split_reference PRIVATE ${PROJECT_SOURCE_DIR}/src/accel/bvh)
+# RayBoxPrecomp (the slab test's per-ray set-up) is a private header of the BVH traversal.
+target_include_directories(test_ray_box PRIVATE ${PROJECT_SOURCE_DIR}/src/accel/bvh)

@@ -34,8 +34,12 @@
 /// the forward ones over [0, closest hit]. Rays with tmin >= 0, nearly all, take one pass
 /// with exactly the operations of the plain slab test.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "boxwood/accel/bvh/bvh_node.h"
 #include "boxwood/core/ray.h"
@@ -67,14 +71,30 @@ enum class RayHalf : std::uint8_t {
 /// The reciprocal of d scaled away from 0 (+-inf when it overflows): |result| >= |1/d|.
 [[gnu::always_inline]] inline float enlarged_reciprocal(float d) { return (1.0f / d) * slab_enlarge; }
 
-/// Per-ray constants of the slab test, computed once per ray (and half).
-struct RayBoxPrecomp {
-    float org[3];
-    float inv_dir_near[3];  ///< the conservative reciprocal for entries (near planes)
-    float inv_dir_far[3];   ///< the conservative reciprocal for exits (far planes)
-    std::uint32_t negative[3];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
+/// Per-ray constants of the slab test, computed once per ray (and half). The arrays have a
+/// fourth lane so the set-up can run on whole SSE registers; lane 3 is a by-product (of the
+/// ray's tmin or tmax) that no test reads.
+struct alignas(16) RayBoxPrecomp {
+    float org[4];
+    float inv_dir_near[4];  ///< the conservative reciprocal for entries (near planes)
+    float inv_dir_far[4];   ///< the conservative reciprocal for exits (far planes)
+    std::uint32_t negative[4];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
 
+    RayBoxPrecomp() = default;
     [[gnu::always_inline]] explicit RayBoxPrecomp(const Ray& ray, RayHalf half = RayHalf::forward) {
+#if defined(__SSE2__)
+        set_sse2(ray, half);
+#else
+        set_scalar(ray, half);
+#endif
+    }
+
+    /// The direction's octant: bit a set when axis a's reciprocal is negative.
+    [[gnu::always_inline]] unsigned octant() const { return negative[0] | negative[1] << 1 | negative[2] << 2; }
+
+    /// The readable definition, one axis at a time (the set-up without SSE2; the tests compare
+    /// set_sse2 with it bit for bit).
+    void set_scalar(const Ray& ray, RayHalf half) {
         for (int a = 0; a < 3; ++a) {
             org[a] = ray.org[a];
             const float shrunk = shrunk_reciprocal(ray.dir[a]), enlarged = enlarged_reciprocal(ray.dir[a]);
@@ -83,7 +103,34 @@ struct RayBoxPrecomp {
             // The sign bit of the reciprocal, not d >= 0: -0.0 must select the far plane first.
             negative[a] = std::signbit(1.0f / ray.dir[a]) ? 1u : 0u;
         }
+        org[3] = inv_dir_near[3] = inv_dir_far[3] = 0.0f;
+        negative[3] = 0;
     }
+
+#if defined(__SSE2__)
+    /// The same IEEE operations on the three axes at once: one division for the three
+    /// reciprocals, and shrunk_reciprocal's clamp as a mask rather than a branch per axis (a
+    /// random direction's signs and the clamp were five scalar branches and three divisions
+    /// per ray in the wide kernels' set-up).
+    [[gnu::always_inline]] void set_sse2(const Ray& ray, RayHalf half) {
+        static_assert(offsetof(Ray, tmin) == 12 && offsetof(Ray, dir) == 16 && offsetof(Ray, tmax) == 28);
+        const __m128 o = _mm_loadu_ps(&ray.org.x);  // ox oy oz tmin
+        const __m128 d = _mm_loadu_ps(&ray.dir.x);  // dx dy dz tmax
+        const __m128 sign = _mm_set1_ps(-0.0f);
+        const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), d);
+        // shrunk_reciprocal: 1/d overflowed (|1/d| = inf with d != 0) -> +-FLT_MAX, then the scale.
+        const __m128 overflowed = _mm_and_ps(_mm_cmpeq_ps(_mm_andnot_ps(sign, inv), _mm_set1_ps(infinity)),
+                                             _mm_cmpneq_ps(d, _mm_setzero_ps()));
+        const __m128 clamped = _mm_or_ps(_mm_and_ps(inv, sign), _mm_set1_ps(std::numeric_limits<float>::max()));
+        const __m128 shrunk = _mm_mul_ps(_mm_or_ps(_mm_and_ps(overflowed, clamped), _mm_andnot_ps(overflowed, inv)),
+                                         _mm_set1_ps(slab_shrink));
+        const __m128 enlarged = _mm_mul_ps(inv, _mm_set1_ps(slab_enlarge));
+        _mm_store_ps(org, o);
+        _mm_store_ps(inv_dir_near, half == RayHalf::forward ? shrunk : enlarged);
+        _mm_store_ps(inv_dir_far, half == RayHalf::forward ? enlarged : shrunk);
+        _mm_store_si128(reinterpret_cast<__m128i*>(negative), _mm_srli_epi32(_mm_castps_si128(inv), 31));
+    }
+#endif
 };
 
 /// Slab test of a node's box against [tmin, tmax]. On a hit, t_entry is the entry distance

@@ -19,6 +19,12 @@ namespace {
 template <int W>
 struct Avx2NodeTest;
 
+/// Lane `Lane` of v in all eight lanes.
+template <int Lane>
+[[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline __m256 broadcast_lane(__m128 v) {
+    return _mm256_broadcastss_ps(_mm_shuffle_ps(v, v, _MM_SHUFFLE(Lane, Lane, Lane, Lane)));
+}
+
 template <>
 struct Avx2NodeTest<8> : SimdBlockLeaves {
     /// As the AVX-512 test: lo and hi rows at fixed offsets, each with the reciprocal of its
@@ -34,12 +40,19 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
         [[gnu::always_inline]] BOXWOOD_WIDE_TARGET RayData(const WideRayBase& b, const Ray& ray,
                                                            const TriangleTester<Test>& tester)
             : tri(ray, tester) {
+            // The three axes at once, without a branch on the signs: lo takes the far
+            // reciprocal where the direction is negative, whose sign bit the near reciprocal
+            // carries (RayBoxPrecomp::negative). Then one broadcast per axis.
+            const __m128 near = _mm_load_ps(b.box.inv_dir_near), far = _mm_load_ps(b.box.inv_dir_far);
+            const __m128 lo = _mm_blendv_ps(near, far, near), hi = _mm_blendv_ps(far, near, near);
+            const __m128 o = _mm_load_ps(b.box.org);
+            org[0] = broadcast_lane<0>(o), inv_lo[0] = broadcast_lane<0>(lo), inv_hi[0] = broadcast_lane<0>(hi);
+            org[1] = broadcast_lane<1>(o), inv_lo[1] = broadcast_lane<1>(lo), inv_hi[1] = broadcast_lane<1>(hi);
+            org[2] = broadcast_lane<2>(o), inv_lo[2] = broadcast_lane<2>(lo), inv_hi[2] = broadcast_lane<2>(hi);
             for (int a = 0; a < 3; ++a) {
-                const bool negative = b.box.negative[a];
-                org[a] = _mm256_set1_ps(b.box.org[a]);
-                inv_lo[a] = _mm256_set1_ps(negative ? b.box.inv_dir_far[a] : b.box.inv_dir_near[a]);
-                inv_hi[a] = _mm256_set1_ps(negative ? b.box.inv_dir_near[a] : b.box.inv_dir_far[a]);
-                BOXWOOD_DCHECK(std::signbit(_mm256_cvtss_f32(inv_lo[a])) == negative);
+                BOXWOOD_DCHECK(std::signbit(_mm256_cvtss_f32(inv_lo[a])) == (b.box.negative[a] != 0));
+                BOXWOOD_DCHECK(_mm256_cvtss_f32(inv_lo[a]) == (b.box.negative[a] ? b.box.inv_dir_far[a] : b.box.inv_dir_near[a]));
+                BOXWOOD_DCHECK(_mm256_cvtss_f32(inv_hi[a]) == (b.box.negative[a] ? b.box.inv_dir_near[a] : b.box.inv_dir_far[a]));
             }
         }
     };

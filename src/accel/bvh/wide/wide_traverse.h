@@ -253,7 +253,7 @@ struct WideKernels {
             if constexpr (octant_kernels<NodeTest> && !Count) {
                 // One copy of the walk per direction octant: the node test then reads each
                 // axis's near and far planes from fixed rows, with no blend.
-                const unsigned octant = base.box.negative[0] | base.box.negative[1] << 1 | base.box.negative[2] << 2;
+                const unsigned octant = base.box.octant();
                 switch (octant) {
                     case 0: found = walk<AnyHit, Count, 0>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
                     case 1: found = walk<AnyHit, Count, 1>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
