@@ -30,4 +30,11 @@ if(BOXWOOD_SANITIZE)
     bvh/wide/packet_scalar.cpp bvh/wide/packet_avx2.cpp bvh/wide/packet_avx512.cpp
     PROPERTIES COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
 endif()
+# gcc's register allocator weighing register pressure in loops (-fira-loop-pressure) on the
+# AVX2 single-ray walk: 2.0% fewer instructions for Moller-Trumbore diffuse rays on the bunny
+# (fewer spills around the leaves), 1.9% for primary, 0.2% watertight; timing within noise or
+# better (docs/performance.md, part 11). clang has no such flag.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE bvh/wide/kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -fira-loop-pressure)
+endif()
 target_link_libraries(boxwood_accel PUBLIC boxwood_geometry TBB::tbb)
