@@ -32,8 +32,8 @@ if(BOXWOOD_SANITIZE)
 endif()
 # gcc's register allocator weighing register pressure in loops (-fira-loop-pressure) on the
 # AVX2 single-ray walk: 2.0% fewer instructions for Moller-Trumbore diffuse rays on the bunny
-# (fewer spills around the leaves), 1.9% for primary, 0.2% watertight; timing within noise or
-# better (docs/performance.md, part 11). clang has no such flag.
+# (refills from the stack 3.61M -> 2.91M in 50k calls), 1.9% for primary, 0.2% watertight;
+# timing within noise or better (docs/performance.md, part 11). clang has no such flag.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_property(SOURCE bvh/wide/kernels_avx2.cpp APPEND PROPERTY COMPILE_OPTIONS -fira-loop-pressure)
 endif()

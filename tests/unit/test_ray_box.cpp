@@ -35,7 +35,10 @@ std::vector<float> nasty_components() {
 
 #if defined(__SSE2__)
 void expect_same(const Ray& ray, RayHalf half) {
-    RayBoxPrecomp simd, reference;
+    // Both start from a NaN ray's set-up, so a field one set-up forgets to write shows.
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const Ray poison{{nan, nan, nan}, nan, {nan, nan, nan}, nan};
+    RayBoxPrecomp simd(poison), reference(poison);
     simd.set_sse2(ray, half);
     reference.set_scalar(ray, half);
     for (int a = 0; a < 3; ++a) {

@@ -80,7 +80,6 @@ struct alignas(16) RayBoxPrecomp {
     float inv_dir_far[4];   ///< the conservative reciprocal for exits (far planes)
     std::uint32_t negative[4];  ///< 1 where the reciprocal direction is negative (incl. -0.0 -> -inf)
 
-    RayBoxPrecomp() = default;
     [[gnu::always_inline]] explicit RayBoxPrecomp(const Ray& ray, RayHalf half = RayHalf::forward) {
 #if defined(__SSE2__)
         set_sse2(ray, half);
@@ -110,8 +109,8 @@ struct alignas(16) RayBoxPrecomp {
 #if defined(__SSE2__)
     /// The same IEEE operations on the three axes at once: one division for the three
     /// reciprocals, and shrunk_reciprocal's clamp as a mask rather than a branch per axis (a
-    /// random direction's signs and the clamp were five scalar branches and three divisions
-    /// per ray in the wide kernels' set-up).
+    /// random direction's signs and the clamp were three to five scalar branches and three
+    /// divisions per ray in the wide kernels' set-up).
     [[gnu::always_inline]] void set_sse2(const Ray& ray, RayHalf half) {
         static_assert(offsetof(Ray, tmin) == 12 && offsetof(Ray, dir) == 16 && offsetof(Ray, tmax) == 28);
         const __m128 o = _mm_loadu_ps(&ray.org.x);  // ox oy oz tmin
