@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <utility>
 
 #if defined(__linux__)
@@ -20,10 +21,14 @@ namespace boxwood {
 
 inline constexpr std::size_t huge_page_bytes = std::size_t(2) << 20;
 
-/// With ValueInit false, resize() leaves new elements default-initialised (for trivial types:
-/// unwritten), for arrays that are filled right after, in parallel: no serial zeroing pass, and
-/// the pages are first touched by the threads that fill them. So do vector(n) and emplace_back()
-/// with no arguments, unlike std::vector's; push_back(T{}) still writes zeros.
+/// With ValueInit false, resize() leaves new elements unwritten, for arrays that are filled
+/// right after, in parallel: no serial zeroing pass, and the pages are first touched by the
+/// threads that fill them. So do vector(n) and emplace_back() with no arguments, unlike
+/// std::vector's; push_back(T{}) still writes zeros. Types with a trivial default constructor
+/// are default-initialised; trivially copyable aggregates whose members have initialisers
+/// (Triangle, whose Vec3s start at 0) are not constructed at all: storage from operator new
+/// implicitly holds such implicit-lifetime objects (C++20 [intro.object]), and they are
+/// assigned before they are read.
 template <typename T, std::size_t Alignment = 64, bool ValueInit = true>
 struct AlignedAllocator {
     using value_type = T;
@@ -36,8 +41,12 @@ struct AlignedAllocator {
     AlignedAllocator(const AlignedAllocator<U, Alignment, ValueInit>&) {}
     template <typename U, typename... Args>
     void construct(U* p, Args&&... args) {
-        if constexpr (sizeof...(Args) == 0 && !ValueInit) ::new (static_cast<void*>(p)) U;
-        else ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+        if constexpr (sizeof...(Args) == 0 && !ValueInit && std::is_aggregate_v<U> && std::is_trivially_copyable_v<U> &&
+                      std::is_trivially_destructible_v<U>) {
+            (void)p;  // left unwritten (see above)
+        } else if constexpr (sizeof...(Args) == 0 && !ValueInit) {
+            ::new (static_cast<void*>(p)) U;
+        } else ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
     T* allocate(std::size_t n) {
         const std::size_t bytes = n * sizeof(T);

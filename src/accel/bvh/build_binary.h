@@ -13,8 +13,8 @@ namespace boxwood::bvh {
 
 struct BinaryBuild {
     BvhNodeArray nodes;
-    std::vector<Triangle> triangles;      ///< in leaf order
-    std::vector<std::uint32_t> prim_ids;  ///< prim_ids[i] = primitive id of triangles[i]
+    LeafTriangles triangles;  ///< in leaf order
+    LeafPrimIds prim_ids;     ///< prim_ids[i] = primitive id of triangles[i]
     std::uint64_t degenerate = 0;
     /// Leaf references, duplicates included, for builders that may reference a triangle from
     /// several leaves (sbvh; AccelStats::references); 0 for the others.

@@ -131,7 +131,7 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     BuildTree tree;
     {
         // The boxes live only while the builder runs (builders copy what they keep).
-        std::vector<BBox> boxes(kept.size());
+        UninitVector<BBox> boxes(kept.size());  // written by the parallel loop, so its pages are too
         parallel_each(kept.size(), [&](std::size_t i) { boxes[i] = triangles[kept[i]].bounds(); });
         BuildInput input;
         input.boxes = boxes;

@@ -38,6 +38,7 @@ public:
         flat_.nodes.resize(root.leaf() ? 1 : 2 + 2 * std::size_t(inner_[0]));
         flat_.leaf_order.resize(prims_[0]);
         flat_.nodes[0] = make_node(root.box());
+        if (flat_.nodes.size() > 1) flat_.nodes[1] = BvhNode{};  // the pad (resize leaves it unwritten)
         place(0, 0, 0, 0);
     }
 

@@ -12,7 +12,7 @@ namespace boxwood::bvh {
 
 struct FlatTree {
     BvhNodeArray nodes;
-    std::vector<std::uint32_t> leaf_order;  ///< leaf_order[i] = build-input index of slot i
+    UninitVector<std::uint32_t> leaf_order;  ///< leaf_order[i] = build-input index of slot i
 };
 
 FlatTree flatten(const BuildTree& tree);

@@ -64,7 +64,7 @@ public:
     /// edge form with `edges` (TriBlock4).
     Collapser(const BvhNodeArray& bin, Out& out,
               std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, bool edges,
-              const std::vector<Triangle>& tris, const std::vector<std::uint32_t>& prims, const CollapseCosts& costs)
+              const LeafTriangles& tris, const LeafPrimIds& prims, const CollapseCosts& costs)
         : bin_(bin), out_(out), blocks_(blocks), edges_(edges), tris_(tris), prims_(prims), costs_(costs) {}
 
     void run() {
@@ -284,8 +284,8 @@ private:
     Out& out_;  ///< every node written by place() (NodeLines)
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
     bool edges_;
-    const std::vector<Triangle>& tris_;
-    const std::vector<std::uint32_t>& prims_;
+    const LeafTriangles& tris_;
+    const LeafPrimIds& prims_;
     CollapseCosts costs_;
     static constexpr int cost_parallel_depth = 8;  ///< compute_costs: tasks in the top levels only,
     static constexpr std::size_t cost_parallel_nodes = 8192;  ///< of binary trees this big

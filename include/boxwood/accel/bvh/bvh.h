@@ -11,8 +11,16 @@
 namespace boxwood {
 
 /// Node array: 64-byte aligned, and with sibling pairs starting at even indices (slot 1 is an
-/// unused pad), so both children of a node share one cache line.
-using BvhNodeArray = std::vector<BvhNode, AlignedAllocator<BvhNode, 64>>;
+/// unused pad), so both children of a node share one cache line. resize() leaves nodes
+/// unwritten: the build's parallel flatten writes each one (and zeroes the pad).
+using BvhNodeArray = std::vector<BvhNode, AlignedAllocator<BvhNode, 64, false>>;
+
+/// The BVHs' triangles in leaf order and their primitive ids: resize() leaves them unwritten
+/// (AlignedAllocator with ValueInit false), so the build's parallel reorder is the first to
+/// touch their pages, and big ones sit on huge pages (std::vector's serial zeroing pass, with a
+/// page fault per 4 KiB, took 21 ms of the dragon's build on two threads).
+using LeafTriangles = std::vector<Triangle, AlignedAllocator<Triangle, 64, false>>;
+using LeafPrimIds = std::vector<std::uint32_t, AlignedAllocator<std::uint32_t, 64, false>>;
 
 class Bvh final : public Accel {
 public:
@@ -30,8 +38,8 @@ public:
     /// triangles in leaf order, for inspection and structure checks. prim_ids()[i] is the
     /// primitive id of triangles()[i].
     const BvhNodeArray& nodes() const { return nodes_; }
-    const std::vector<Triangle>& triangles() const { return triangles_; }
-    const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
+    const LeafTriangles& triangles() const { return triangles_; }
+    const LeafPrimIds& prim_ids() const { return prim_ids_; }
 
     using IntersectFn = Hit (*)(const Bvh&, const Ray&);
     using OccludedFn = bool (*)(const Bvh&, const Ray&);
@@ -39,8 +47,8 @@ public:
 
 private:
     BvhNodeArray nodes_;
-    std::vector<Triangle> triangles_;
-    std::vector<std::uint32_t> prim_ids_;
+    LeafTriangles triangles_;
+    LeafPrimIds prim_ids_;
     AccelStats stats_;
     // Chosen once at construction from kernel x order x triangle test: one indirect call per ray.
     IntersectFn intersect_fn_ = nullptr;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "boxwood/accel/accel.h"
+#include "boxwood/accel/bvh/bvh.h"
 #include "boxwood/core/aligned_allocator.h"
 
 namespace boxwood {
@@ -67,8 +68,8 @@ public:
         return reinterpret_cast<const WideNode<W>*>(node_storage_.data());
     }
     std::size_t node_count() const { return node_count_; }
-    const std::vector<Triangle>& triangles() const { return triangles_; }
-    const std::vector<std::uint32_t>& prim_ids() const { return prim_ids_; }
+    const LeafTriangles& triangles() const { return triangles_; }
+    const LeafPrimIds& prim_ids() const { return prim_ids_; }
     /// True when leaves reference blocks() (the SIMD ISAs) rather than triangles().
     bool block_leaves() const { return block_leaves_; }
     /// True when the blocks hold edges (the Moller-Trumbore test; see TriBlock4).
@@ -101,8 +102,8 @@ private:
     };
     std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;  ///< the nodes, written in place by the collapse
     std::size_t node_count_ = 0;
-    std::vector<Triangle> triangles_;
-    std::vector<std::uint32_t> prim_ids_;
+    LeafTriangles triangles_;
+    LeafPrimIds prim_ids_;
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>> blocks_;  ///< every block written by the collapse
     bool block_leaves_ = false;
     bool edge_blocks_ = false;

@@ -64,7 +64,7 @@ using UninitVector = std::vector<T, AlignedAllocator<T, 64, false>>;
 /// may be listed by several leaves, see build_sbvh).
 struct BuildTree {
     UninitVector<BuildNode> nodes;
-    std::vector<std::uint32_t> prim_order;
+    UninitVector<std::uint32_t> prim_order;
 };
 
 /// Inputs and knobs shared by the builders.

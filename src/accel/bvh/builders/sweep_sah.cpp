@@ -16,7 +16,7 @@ BuildTree build_sweep_sah(const BuildInput& in) {
     if (n == 0) return tree;
 
     // sorted[axis][begin, end) holds the node's primitives ordered by centroid on that axis.
-    std::array<std::vector<std::uint32_t>, 3> sorted;
+    std::array<UninitVector<std::uint32_t>, 3> sorted;
     for (int axis = 0; axis < 3; ++axis) {
         sorted[axis].resize(n);
         for (std::size_t i = 0; i < n; ++i) sorted[axis][i] = std::uint32_t(i);
