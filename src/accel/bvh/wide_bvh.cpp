@@ -299,7 +299,9 @@ private:
 };
 
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
-/// inner node's box is the one its parent stores (the root's: the union of its children).
+/// inner node's box is the one its parent stores (the root's: the union of its children). The
+/// subtrees of the root's children are walked as parallel tasks (the dragon's walk took 4 ms
+/// on one thread) and summed in slot order, so the result does not depend on the threads.
 template <int W>
 void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& stats) {
     stats.nodes = stats.leaves = stats.max_depth = 0;
@@ -313,29 +315,52 @@ void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& st
         if (!nodes[0].is_empty(i)) root.extend(child_box(nodes[0], i));
     const double root_area = root.surface_area();
     auto rel = [&](const BBox& b) { return root_area > 0.0 ? b.surface_area() / root_area : 1.0; };
+    struct Tally {
+        double cost = 0.0;
+        std::uint64_t nodes = 0, leaves = 0, max_depth = 0;
+    };
     struct Item {
         std::uint32_t node, depth;
     };
-    std::vector<Item> stack{{0, 0}};
-    double cost = 1.0;  // the root
-    stats.nodes = 1;
-    while (!stack.empty()) {
-        const Item item = stack.back();
-        stack.pop_back();
-        const WideNode<W>& n = nodes[item.node];
-        stats.max_depth = std::max<std::uint64_t>(stats.max_depth, item.depth);
-        for (int i = 0; i < W; ++i) {
-            if (n.is_empty(i)) continue;
-            stats.nodes++;
-            if (n.is_leaf(i)) {
-                stats.leaves++;
-                stats.max_depth = std::max<std::uint64_t>(stats.max_depth, item.depth + 1);
-                cost += rel(child_box(n, i)) * double(n.count[i]);
-            } else {
-                cost += rel(child_box(n, i));
-                stack.push_back({n.child[i], item.depth + 1});
+    // The slots of node `start` (at depth `depth`) and of every inner node below it; `descend`
+    // false: of `start` only.
+    auto walk = [&](std::uint32_t start, std::uint32_t depth, bool descend) {
+        Tally t;
+        std::vector<Item> stack{{start, depth}};
+        while (!stack.empty()) {
+            const Item item = stack.back();
+            stack.pop_back();
+            const WideNode<W>& n = nodes[item.node];
+            t.max_depth = std::max<std::uint64_t>(t.max_depth, item.depth);
+            for (int i = 0; i < W; ++i) {
+                if (n.is_empty(i)) continue;
+                t.nodes++;
+                if (n.is_leaf(i)) {
+                    t.leaves++;
+                    t.max_depth = std::max<std::uint64_t>(t.max_depth, item.depth + 1);
+                    t.cost += rel(child_box(n, i)) * double(n.count[i]);
+                } else {
+                    t.cost += rel(child_box(n, i));
+                    if (descend) stack.push_back({n.child[i], item.depth + 1});
+                }
             }
         }
+        return t;
+    };
+    const Tally top = walk(0, 0, false);
+    Tally below[W];
+    tbb::parallel_for(0, W, [&](int i) {
+        if (!nodes[0].is_empty(i) && !nodes[0].is_leaf(i)) below[i] = walk(nodes[0].child[i], 1, true);
+    });
+    double cost = 1.0 + top.cost;  // the root, then its slots, then the subtrees in slot order
+    stats.nodes = 1 + top.nodes;
+    stats.leaves = top.leaves;
+    stats.max_depth = top.max_depth;
+    for (const Tally& t : below) {
+        cost += t.cost;
+        stats.nodes += t.nodes;
+        stats.leaves += t.leaves;
+        stats.max_depth = std::max(stats.max_depth, t.max_depth);
     }
     stats.sah_cost = cost;
 }
@@ -363,10 +388,10 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         NodeLines<W, decltype(node_storage_)> out(node_storage_);
         bvh::run_on_threads(options.threads, [&] {
             Collapser<W, decltype(out)>(built.nodes, out, blocks, edge_blocks_, triangles_, prim_ids_, costs).run();
+            node_count_ = out.size();
+            wide_tree_stats(nodes<W>(), node_count_, stats_);
         });
         built.nodes = {};
-        node_count_ = out.size();
-        wide_tree_stats(nodes<W>(), node_count_, stats_);
     };
     if (width_ == 4) collapse.template operator()<4>();
     else collapse.template operator()<8>();
