@@ -16,6 +16,7 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
+#include "boxwood/core/check.h"
 #include "boxwood/core/simd/float4.h"
 #include "builders/build_tree.h"
 
@@ -98,6 +99,17 @@ struct BinMapping {
     }
 };
 
+/// Node slots of one subtree built by one thread, taken from the shared counter a chunk at a
+/// time: threads building subtrees side by side then neither contend on the counter nor write
+/// nodes into the same cache lines (dragon, two threads: binary build 155 -> 150 ms). A
+/// subtree over c primitives takes at most 2c - 2 slots for its descendants (`budget`), so
+/// however chunks go unused the tree fits in 2n - 1 slots (build()).
+struct NodeSlots {
+    std::uint32_t next = 0, end = 0;
+    std::uint32_t budget = 0;  ///< slots this subtree may still take from the counter (even)
+};
+constexpr std::uint32_t node_slot_chunk = 256;  // 8 KiB of nodes
+
 /// The best split found for a node: axis -1 when no bin boundary separates its primitives.
 struct Split {
     int axis = -1;
@@ -117,9 +129,13 @@ public:
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) refs_[i] = PrimRef(in_.boxes[i], std::uint32_t(i));
         });
-        tree_.nodes.resize(2 * n - 1);  // a full binary tree over n leaves has at most 2n-1 nodes
+        // A full binary tree over n leaves has at most 2n-1 nodes. With chunked slots (NodeSlots)
+        // some go unused: the root, 2 per parallel inner node and each serial subtree's budget
+        // (2c - 2, c its primitives; the serial subtrees' c add up to at most n) still fit.
+        tree_.nodes.resize(2 * n - 1);
         next_node_.store(1);
-        build_node(0, 0, std::uint32_t(n), 0);
+        build_node(0, 0, std::uint32_t(n), 0, nullptr);
+        BOXWOOD_CHECK(next_node_.load() <= tree_.nodes.size());
         tree_.nodes.resize(next_node_.load());
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) tree_.prim_order[i] = refs_[i].index();
@@ -287,13 +303,31 @@ private:
         }
     }
 
-    void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth) {
-        const auto [box, centroid_box] = bounds(begin, end);
-        build_node(node_index, begin, end, depth, box, centroid_box);
+    /// Two adjacent node slots for a node's children: from `slots` in a serial subtree, else
+    /// straight from the counter.
+    std::uint32_t take_pair(NodeSlots* slots) {
+        if (!slots) return next_node_.fetch_add(2);
+        if (slots->next == slots->end) {
+            const std::uint32_t n = std::min(node_slot_chunk, slots->budget);
+            BOXWOOD_CHECK(n >= 2);  // the budget covers every pair the subtree can need
+            slots->next = next_node_.fetch_add(n);
+            slots->end = slots->next + n;
+            slots->budget -= n;
+        }
+        const std::uint32_t left = slots->next;
+        slots->next += 2;
+        return left;
     }
 
+    void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth, NodeSlots* slots) {
+        const auto [box, centroid_box] = bounds(begin, end);
+        build_node(node_index, begin, end, depth, box, centroid_box, slots);
+    }
+
+    /// Builds the subtree of refs_[begin, end) at node `node_index`. `slots`: the node slots of
+    /// the serial subtree this node is in (null above the task threshold).
     void build_node(std::uint32_t node_index, std::uint32_t begin, std::uint32_t end, int depth, const Box4 box,
-                    const Box4 centroid_box) {
+                    const Box4 centroid_box, NodeSlots* slots) {
         tree_.nodes[node_index].set_box(box.to_bbox());
         const std::uint32_t count = end - begin;
         // A leaf when the node holds at most leaf_size triangles...
@@ -341,18 +375,24 @@ private:
                 return ca < cb || (ca == cb && a.index() < b.index());
             });
         }
-        const std::uint32_t left = next_node_.fetch_add(2);
+        const bool parallel = count >= parallel_task_threshold;
+        NodeSlots serial_slots;  // the first node below the task threshold starts a serial subtree
+        if (!parallel && !slots) {
+            serial_slots.budget = 2 * count - 2;
+            slots = &serial_slots;
+        }
+        const std::uint32_t left = take_pair(slots);
         tree_.nodes[node_index].set_inner(left, axis);
         auto build_left = [&] {
-            if (bounds_known) build_node(left, begin, mid, depth + 1, child_box[0], child_centroids[0]);
-            else build_node(left, begin, mid, depth + 1);
+            if (bounds_known) build_node(left, begin, mid, depth + 1, child_box[0], child_centroids[0], slots);
+            else build_node(left, begin, mid, depth + 1, slots);
         };
         auto build_right = [&] {
-            if (bounds_known) build_node(left + 1, mid, end, depth + 1, child_box[1], child_centroids[1]);
-            else build_node(left + 1, mid, end, depth + 1);
+            if (bounds_known) build_node(left + 1, mid, end, depth + 1, child_box[1], child_centroids[1], slots);
+            else build_node(left + 1, mid, end, depth + 1, slots);
         };
-        if (count >= parallel_task_threshold) {
-            tbb::parallel_invoke(build_left, build_right);
+        if (parallel) {
+            tbb::parallel_invoke(build_left, build_right);  // slots is null: each child starts afresh
         } else {
             build_left();
             build_right();
