@@ -8,11 +8,15 @@
 
 #include "boxwood/accel/accel.h"
 #include "boxwood/accel/bvh/bvh.h"
+#include "builders/build_tree.h"
 
 namespace boxwood::bvh {
 
 struct BinaryBuild {
-    BvhNodeArray nodes;
+    BvhNodeArray nodes;  ///< the flattened tree (empty when `tree` is kept instead)
+    /// With keep_tree and a builder whose leaves are in order (BuildTree::leaves_in_order): the
+    /// builder's tree, unflattened; its prim_order is the leaf order of `triangles`.
+    BuildTree tree;
     LeafTriangles triangles;  ///< in leaf order
     LeafPrimIds prim_ids;     ///< prim_ids[i] = primitive id of triangles[i]
     std::uint64_t degenerate = 0;
@@ -21,8 +25,10 @@ struct BinaryBuild {
     std::uint64_t references = 0;
 };
 
-/// Builds with options.builder on options.threads threads (0 = all cores).
-BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options);
+/// Builds with options.builder on options.threads threads (0 = all cores). keep_tree: return the
+/// builder's tree itself when its leaves are in order, rather than flattening it (for WideBvh,
+/// whose collapse reads either: the flattening took 6% of a bunny build).
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree = false);
 
 /// Runs fn() with every parallel step inside it (oneTBB) on `threads` threads (0 = all cores).
 void run_on_threads(int threads, const std::function<void()>& fn);

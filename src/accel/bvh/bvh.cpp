@@ -116,7 +116,7 @@ void parallel_each(std::size_t n, Body&& body) {
     });
 }
 
-BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options) {
+BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree) {
     // Keep degenerate triangles out; remember each kept triangle's primitive id. The test is
     // the costly part (double precision), so it runs in parallel; the compaction is one pass.
     std::vector<std::uint32_t> kept;
@@ -144,14 +144,22 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
         input.sbvh_budget = options.sbvh_budget;
         tree = run_builder(input, options.builder);
     }
-    FlatTree flat = flatten(tree);
-    tree = {};  // before the reordered triangles are allocated: the peak is lower
     BinaryBuild out;
-    out.nodes = std::move(flat.nodes);
-    out.triangles.resize(flat.leaf_order.size());
-    out.prim_ids.resize(flat.leaf_order.size());
-    parallel_each(flat.leaf_order.size(), [&](std::size_t i) {
-        out.prim_ids[i] = kept[flat.leaf_order[i]];
+    FlatTree flat;
+    std::span<const std::uint32_t> leaf_order;  // build-input index of each leaf-order slot
+    if (keep_tree && tree.leaves_in_order) {
+        out.tree = std::move(tree);
+        leaf_order = out.tree.prim_order;
+    } else {
+        flat = flatten(tree);
+        tree = {};  // before the reordered triangles are allocated: the peak is lower
+        out.nodes = std::move(flat.nodes);
+        leaf_order = flat.leaf_order;
+    }
+    out.triangles.resize(leaf_order.size());
+    out.prim_ids.resize(leaf_order.size());
+    parallel_each(leaf_order.size(), [&](std::size_t i) {
+        out.prim_ids[i] = kept[leaf_order[i]];
         out.triangles[i] = triangles[out.prim_ids[i]];
     });
     out.degenerate = triangles.size() - kept.size();
@@ -167,10 +175,10 @@ void run_on_threads(int threads, const std::function<void()>& fn) {
     arena.execute(fn);
 }
 
-BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options) {
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree) {
     // Every parallel step of the build (oneTBB) runs in an arena of options.threads threads.
     BinaryBuild out;
-    run_on_threads(options.threads, [&] { out = build_binary_here(triangles, options); });
+    run_on_threads(options.threads, [&] { out = build_binary_here(triangles, options, keep_tree); });
     return out;
 }
 

@@ -18,7 +18,13 @@ namespace boxwood {
 
 namespace {
 
+/// The binary nodes the collapse reads: the flattened tree's (BvhNode) or the builder's own
+/// (BuildNode, when its leaves are in order). Both hold lo, index, hi: a leaf's first triangle in
+/// leaf order, an inner node's left child (the right one next to it).
 BBox box_of(const BvhNode& n) { return {{n.lo[0], n.lo[1], n.lo[2]}, {n.hi[0], n.hi[1], n.hi[2]}}; }
+BBox box_of(const bvh::BuildNode& n) { return n.box(); }
+bool is_leaf(const BvhNode& n) { return n.is_leaf(); }
+bool is_leaf(const bvh::BuildNode& n) { return n.leaf(); }
 
 /// The SAH cost model of the collapse: a wide node's test costs `node` and a leaf `block` per
 /// four triangles (SIMD leaves) or `triangle` per triangle (the scalar ISA), each weighted by
@@ -57,19 +63,19 @@ private:
 /// node. The greedy alternative (open the largest-area child until W) fills nodes worse and
 /// never merges small subtrees into one leaf. Child order within a node follows the binary
 /// tree's order; nodes are emitted depth-first, parents before children.
-template <int W, class Out>
+template <int W, class Out, class BinaryNodes>
 class Collapser {
 public:
     /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order), in
     /// edge form with `edges` (TriBlock4).
-    Collapser(const BvhNodeArray& bin, Out& out,
+    Collapser(const BinaryNodes& bin, Out& out,
               std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, bool edges,
               const LeafTriangles& tris, const LeafPrimIds& prims, const CollapseCosts& costs)
         : bin_(bin), out_(out), blocks_(blocks), edges_(edges), tris_(tris), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
-        if (bin_[0].is_leaf()) {  // one leaf: a root with a single child
+        if (is_leaf(bin_[0])) {  // one leaf: a root with a single child
             const std::uint32_t count = bin_[0].count();
             out_.resize(1);
             if (blocks_) blocks_->resize((count + 3) / 4);
@@ -100,7 +106,7 @@ private:
     float area(std::uint32_t n) const {
         return root_area_ > 0.0 ? float(box_of(bin_[n]).surface_area() / root_area_) : 1.0f;
     }
-    bool binary_leaf(std::uint32_t n) const { return bin_[n].is_leaf(); }
+    bool binary_leaf(std::uint32_t n) const { return is_leaf(bin_[n]); }
 
     float leaf_cost(std::uint32_t n) const {
         const std::uint32_t count = count_[n];
@@ -141,7 +147,9 @@ private:
             compute_costs(l, depth + 1);
             compute_costs(r, depth + 1);
         }
-        BOXWOOD_DCHECK(first_[r] == first_[l] + count_[l]);  // flatten() keeps subtrees contiguous
+        // Subtrees are contiguous in leaf order (flatten() lays them out so; builders with
+        // leaves_in_order build them so): checked, as a wrong flag would mix up leaves.
+        BOXWOOD_CHECK(first_[r] == first_[l] + count_[l]);
         first_[n] = first_[l];
         count_[n] = count_[l] + count_[r];
         const float as_one_leaf = leaf_cost(n), as_wide = wide_cost(n);
@@ -175,7 +183,7 @@ private:
     }
 
     void set_child(std::uint32_t node, int slot, std::uint32_t bin_index, std::uint32_t child, std::uint32_t count) {
-        const BvhNode& b = bin_[bin_index];
+        const auto& b = bin_[bin_index];
         WideNode<W>& n = out_[node];
         for (int a = 0; a < 3; ++a) {
             n.bounds[a][slot] = b.lo[a];
@@ -280,7 +288,7 @@ private:
         return first_block;
     }
 
-    const BvhNodeArray& bin_;
+    const BinaryNodes& bin_;
     Out& out_;  ///< every node written by place() (NodeLines)
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
     bool edges_;
@@ -374,7 +382,8 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         throw InvalidArgument("WideBvh needs width 4 or 8, not " + std::to_string(width_));
     isa_ = resolve_simd_isa(options.isa);
     const auto start = std::chrono::steady_clock::now();
-    bvh::BinaryBuild built = bvh::build_binary(triangles, options);
+    // The builder's tree itself where its leaves are in order (no flattening pass).
+    bvh::BinaryBuild built = bvh::build_binary(triangles, options, /*keep_tree=*/true);
     triangles_ = std::move(built.triangles);
     prim_ids_ = std::move(built.prim_ids);
 
@@ -387,11 +396,18 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     auto collapse = [&]<int W>() {
         NodeLines<W, decltype(node_storage_)> out(node_storage_);
         bvh::run_on_threads(options.threads, [&] {
-            Collapser<W, decltype(out)>(built.nodes, out, blocks, edge_blocks_, triangles_, prim_ids_, costs).run();
+            auto run = [&](const auto& binary) {
+                Collapser<W, decltype(out), std::decay_t<decltype(binary)>>(binary, out, blocks, edge_blocks_,
+                                                                            triangles_, prim_ids_, costs)
+                    .run();
+            };
+            if (!built.tree.nodes.empty()) run(built.tree.nodes);
+            else run(built.nodes);
             node_count_ = out.size();
             wide_tree_stats(nodes<W>(), node_count_, stats_);
         });
         built.nodes = {};
+        built.tree = {};
     };
     if (width_ == 4) collapse.template operator()<4>();
     else collapse.template operator()<8>();

@@ -410,6 +410,7 @@ private:
 BuildTree build_binned_sah(const BuildInput& input) {
     BuildTree tree;
     BinnedBuilder(input, tree).build();
+    tree.leaves_in_order = true;  // a node's children split its range [begin, end) at mid
     return tree;
 }
 

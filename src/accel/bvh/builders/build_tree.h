@@ -65,6 +65,11 @@ using UninitVector = std::vector<T, AlignedAllocator<T, 64, false>>;
 struct BuildTree {
     UninitVector<BuildNode> nodes;
     UninitVector<std::uint32_t> prim_order;
+    /// True when the leaves, left child first, cover prim_order from 0 to its end in order, each
+    /// subtree one contiguous range (every builder but sbvh, whose ranges keep room for the
+    /// references a split adds): prim_order is then the leaf order, and the tree needs no
+    /// flattening to be collapsed (WideBvh).
+    bool leaves_in_order = false;
 };
 
 /// Inputs and knobs shared by the builders.

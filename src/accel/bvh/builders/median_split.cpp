@@ -8,6 +8,7 @@ namespace boxwood::bvh {
 BuildTree build_median_split(const BuildInput& in, MedianAxis axis_rule) {
     const std::size_t n = in.boxes.size();
     BuildTree tree;
+    tree.leaves_in_order = true;  // a node's children split its range at the median
     tree.prim_order.resize(n);
     for (std::size_t i = 0; i < n; ++i) tree.prim_order[i] = std::uint32_t(i);
     if (n == 0) return tree;

@@ -13,6 +13,7 @@ namespace boxwood::bvh {
 BuildTree build_sweep_sah(const BuildInput& in) {
     const std::size_t n = in.boxes.size();
     BuildTree tree;
+    tree.leaves_in_order = true;  // a node's children split its range at best_split
     if (n == 0) return tree;
 
     // sorted[axis][begin, end) holds the node's primitives ordered by centroid on that axis.
