@@ -15,7 +15,7 @@ namespace boxwood::bvh {
 struct BinaryBuild {
     BvhNodeArray nodes;  ///< the flattened tree (empty when `tree` is kept instead)
     /// With keep_tree and a builder whose leaves are in order (BuildTree::leaves_in_order): the
-    /// builder's tree, unflattened; its prim_order is the leaf order of `triangles`.
+    /// builder's nodes, unflattened (a leaf's first() indexes `triangles`); prim_order is freed.
     BuildTree tree;
     LeafTriangles triangles;  ///< in leaf order
     LeafPrimIds prim_ids;     ///< prim_ids[i] = primitive id of triangles[i]

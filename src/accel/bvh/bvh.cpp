@@ -148,7 +148,13 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     FlatTree flat;
     std::span<const std::uint32_t> leaf_order;  // build-input index of each leaf-order slot
     if (keep_tree && tree.leaves_in_order) {
-        out.tree = std::move(tree);
+        // Builders size their node array for the worst case (2n - 1 nodes, 64 bytes per
+        // triangle of heap): the kept tree holds only the nodes in use, copied in parallel.
+        out.tree.nodes.resize(tree.nodes.size());
+        parallel_each(tree.nodes.size(), [&](std::size_t i) { out.tree.nodes[i] = tree.nodes[i]; });
+        UninitVector<BuildNode>().swap(tree.nodes);
+        out.tree.prim_order = std::move(tree.prim_order);
+        out.tree.leaves_in_order = true;
         leaf_order = out.tree.prim_order;
     } else {
         flat = flatten(tree);
@@ -162,6 +168,7 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
         out.prim_ids[i] = kept[leaf_order[i]];
         out.triangles[i] = triangles[out.prim_ids[i]];
     });
+    UninitVector<std::uint32_t>().swap(out.tree.prim_order);  // prim_ids holds what the collapse needs
     out.degenerate = triangles.size() - kept.size();
     if (options.builder == "sbvh") out.references = out.triangles.size();
     return out;

@@ -103,12 +103,13 @@ struct BinMapping {
 /// time: threads building subtrees side by side then neither contend on the counter nor write
 /// nodes into the same cache lines (dragon, two threads: binary build 155 -> 150 ms). A
 /// subtree over c primitives takes at most 2c - 2 slots for its descendants (`budget`), so
-/// however chunks go unused the tree fits in 2n - 1 slots (build()).
+/// however chunks go unused the tree fits in 2n - 1 slots (build()). Chunks of 128: 64 ran 3%
+/// slower on the bunny at two threads, 256 left 4 bytes per triangle of unused slots (10M).
 struct NodeSlots {
     std::uint32_t next = 0, end = 0;
     std::uint32_t budget = 0;  ///< slots this subtree may still take from the counter (even)
 };
-constexpr std::uint32_t node_slot_chunk = 256;  // 8 KiB of nodes
+constexpr std::uint32_t node_slot_chunk = 128;  // 4 KiB of nodes
 
 /// The best split found for a node: axis -1 when no bin boundary separates its primitives.
 struct Split {
