@@ -48,6 +48,14 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     const WideNode<W>* nodes = wide.nodes<W>();
     std::uint64_t inner = 0, leaves = 0, depth_max = 0;
     std::vector<int> seen(wide.node_count(), 0);
+    // SAH cost recounted (DESIGN.md s.3): 1 for the root, each child's area relative to the
+    // root's (the union of its children) times its triangles (leaf) or 1 (node).
+    BBox root_box;
+    for (int i = 0; i < W; ++i)
+        if (!nodes[0].is_empty(i)) root_box.extend(child_box(nodes[0], i));
+    const double root_area = root_box.surface_area();
+    auto rel = [&](const BBox& b) { return root_area > 0.0 ? b.surface_area() / root_area : 1.0; };
+    double sah = 1.0;
     // (node, depth)
     std::function<void(std::uint32_t, std::uint64_t)> visit = [&](std::uint32_t ni, std::uint64_t depth) {
         ASSERT_LT(ni, wide.node_count());
@@ -66,6 +74,7 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
             EXPECT_FALSE(empty_seen) << "empty slots must come last";
             used++;
             const BBox box = child_box(n, i);
+            sah += rel(box) * (n.is_leaf(i) ? double(n.count[i]) : 1.0);
             if (n.is_leaf(i)) {
                 leaves++;
                 depth_max = std::max(depth_max, depth + 1);
@@ -139,6 +148,7 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     EXPECT_EQ(st.nodes, inner + leaves);
     EXPECT_EQ(st.leaves, leaves);
     EXPECT_EQ(st.max_depth, depth_max);
+    EXPECT_NEAR(st.sah_cost, sah, 1e-9 * sah);
     EXPECT_EQ(st.width, W);
     EXPECT_EQ(wide.block_leaves(), wide.isa() != SimdIsa::scalar);
     EXPECT_EQ(st.bytes, wide.node_count() * sizeof(WideNode<W>) + wide.triangles().size() * sizeof(Triangle) +

@@ -120,6 +120,10 @@ TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
             EXPECT_EQ(0, std::memcmp(wa.nodes<8>(), wb.nodes<8>(), wa.node_count() * sizeof(WideNode<8>)));
             ASSERT_EQ(wa.block_count(), wb.block_count());
             EXPECT_EQ(0, std::memcmp(wa.blocks(), wb.blocks(), wa.block_count() * sizeof(TriBlock4)));
+            // The statistics too (summed over subtrees in a fixed order, not a thread's).
+            EXPECT_EQ(wa.stats().sah_cost, wb.stats().sah_cost);
+            EXPECT_EQ(wa.stats().nodes, wb.stats().nodes);
+            EXPECT_EQ(wa.stats().max_depth, wb.stats().max_depth);
         }
     }
 }

@@ -149,7 +149,8 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     std::span<const std::uint32_t> leaf_order;  // build-input index of each leaf-order slot
     if (keep_tree && tree.leaves_in_order) {
         // Builders size their node array for the worst case (2n - 1 nodes, 64 bytes per
-        // triangle of heap): the kept tree holds only the nodes in use, copied in parallel.
+        // triangle of heap): the kept tree holds only the slots taken (binned SAH's include a
+        // few unused ones, zeroed), copied in parallel.
         out.tree.nodes.resize(tree.nodes.size());
         parallel_each(tree.nodes.size(), [&](std::size_t i) { out.tree.nodes[i] = tree.nodes[i]; });
         UninitVector<BuildNode>().swap(tree.nodes);

@@ -91,6 +91,7 @@ public:
         leaf_.resize(bin_.size());
         sizes_.resize(bin_.size());
         compute_costs(0, 0);
+        BOXWOOD_CHECK(first_[0] == 0 && count_[0] == tris_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
         out_.resize(total.nodes);
         if (blocks_) blocks_->resize(total.blocks);

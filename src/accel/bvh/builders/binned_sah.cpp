@@ -100,7 +100,7 @@ struct BinMapping {
 };
 
 /// Node slots of one subtree built by one thread, taken from the shared counter a chunk at a
-/// time: threads building subtrees side by side then neither contend on the counter nor write
+/// time: threads building subtrees side by side then hardly contend on the counter or write
 /// nodes into the same cache lines (dragon, two threads: binary build 155 -> 150 ms). A
 /// subtree over c primitives takes at most 2c - 2 slots for its descendants (`budget`), so
 /// however chunks go unused the tree fits in 2n - 1 slots (build()). Chunks of 128: 64 ran 3%
@@ -136,7 +136,6 @@ public:
         tree_.nodes.resize(2 * n - 1);
         next_node_.store(1);
         build_node(0, 0, std::uint32_t(n), 0, nullptr);
-        BOXWOOD_CHECK(next_node_.load() <= tree_.nodes.size());
         tree_.nodes.resize(next_node_.load());
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) tree_.prim_order[i] = refs_[i].index();
@@ -307,13 +306,18 @@ private:
     /// Two adjacent node slots for a node's children: from `slots` in a serial subtree, else
     /// straight from the counter.
     std::uint32_t take_pair(NodeSlots* slots) {
-        if (!slots) return next_node_.fetch_add(2);
+        if (!slots) {
+            const std::uint32_t left = next_node_.fetch_add(2);
+            BOXWOOD_CHECK(left + 2 <= tree_.nodes.size());  // the 2n - 1 bound (build())
+            return left;
+        }
         if (slots->next == slots->end) {
             const std::uint32_t n = std::min(node_slot_chunk, slots->budget);
             BOXWOOD_CHECK(n >= 2);  // the budget covers every pair the subtree can need
             slots->next = next_node_.fetch_add(n);
             slots->end = slots->next + n;
             slots->budget -= n;
+            BOXWOOD_CHECK(slots->end <= tree_.nodes.size());
         }
         const std::uint32_t left = slots->next;
         slots->next += 2;
@@ -398,6 +402,10 @@ private:
             build_left();
             build_right();
         }
+        // The serial subtree is done: zero the slots it took and left unused, so every node in
+        // [0, next_node_) is written (the kept tree is copied whole, bvh.cpp).
+        if (slots == &serial_slots)
+            for (std::uint32_t i = serial_slots.next; i < serial_slots.end; ++i) tree_.nodes[i] = BuildNode{};
     }
 
     const BuildInput& in_;
