@@ -146,30 +146,29 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     }
     BinaryBuild out;
     FlatTree flat;
-    std::span<const std::uint32_t> leaf_order;  // build-input index of each leaf-order slot
-    if (keep_tree && tree.leaves_in_order) {
-        // Builders size their node array for the worst case (2n - 1 nodes, 64 bytes per
-        // triangle of heap): the kept tree holds only the slots taken (binned SAH's include a
-        // few unused ones, zeroed), copied in parallel.
-        out.tree.nodes.resize(tree.nodes.size());
-        parallel_each(tree.nodes.size(), [&](std::size_t i) { out.tree.nodes[i] = tree.nodes[i]; });
-        UninitVector<BuildNode>().swap(tree.nodes);
-        out.tree.prim_order = std::move(tree.prim_order);
-        out.tree.leaves_in_order = true;
-        leaf_order = out.tree.prim_order;
-    } else {
+    const bool keep = keep_tree && tree.leaves_in_order;  // then prim_order is the leaf order
+    if (!keep) {
         flat = flatten(tree);
         tree = {};  // before the reordered triangles are allocated: the peak is lower
         out.nodes = std::move(flat.nodes);
-        leaf_order = flat.leaf_order;
+    } else {
+        // Builders size their node array for the worst case (2n - 1 nodes, 64 bytes per
+        // triangle of heap); the kept tree holds only the slots taken (sbvh's builder does the
+        // same). Binned SAH's include a few unused ones, which it zeroes.
+        tree.nodes.shrink_to_fit();
     }
+    const std::span<const std::uint32_t> leaf_order = keep ? std::span<const std::uint32_t>(tree.prim_order)
+                                                           : std::span<const std::uint32_t>(flat.leaf_order);
     out.triangles.resize(leaf_order.size());
     out.prim_ids.resize(leaf_order.size());
     parallel_each(leaf_order.size(), [&](std::size_t i) {
         out.prim_ids[i] = kept[leaf_order[i]];
         out.triangles[i] = triangles[out.prim_ids[i]];
     });
-    UninitVector<std::uint32_t>().swap(out.tree.prim_order);  // prim_ids holds what the collapse needs
+    if (keep) {
+        UninitVector<std::uint32_t>().swap(tree.prim_order);  // prim_ids now holds what the collapse needs
+        out.tree = std::move(tree);
+    }
     out.degenerate = triangles.size() - kept.size();
     if (options.builder == "sbvh") out.references = out.triangles.size();
     return out;

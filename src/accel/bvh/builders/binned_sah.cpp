@@ -403,7 +403,7 @@ private:
             build_right();
         }
         // The serial subtree is done: zero the slots it took and left unused, so every node in
-        // [0, next_node_) is written (the kept tree is copied whole, bvh.cpp).
+        // [0, next_node_) is written (the kept tree is copied whole by shrink_to_fit, bvh.cpp).
         if (slots == &serial_slots)
             for (std::uint32_t i = serial_slots.next; i < serial_slots.end; ++i) tree_.nodes[i] = BuildNode{};
     }
