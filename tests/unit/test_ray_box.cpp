@@ -2,6 +2,7 @@
 // must give bit for bit what the readable per-axis definition gives, for both ray halves, on
 // the directions that matter: signed zeros, denormals (whose reciprocal overflows), huge and
 // tiny components, infinities, NaN and random ones. Lane 3 is a by-product nobody reads.
+// direction_octant(), taken on the direction's sign bits, must give the same octant.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -53,6 +54,10 @@ void expect_same(const Ray& ray, RayHalf half) {
         EXPECT_EQ(simd.negative[a], reference.negative[a]);
     }
     EXPECT_EQ(simd.octant(), reference.octant());
+    // The wide kernels' dispatch reads the octant off the direction's sign bits (no NaN there:
+    // such rays are rejected first).
+    if (!std::isnan(ray.dir.x) && !std::isnan(ray.dir.y) && !std::isnan(ray.dir.z))
+        EXPECT_EQ(direction_octant(ray), reference.octant());
 }
 
 TEST(RayBoxPrecomp, Sse2SetUpMatchesScalarDefinitionOnNastyDirections) {

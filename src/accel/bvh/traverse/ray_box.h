@@ -132,6 +132,18 @@ struct alignas(16) RayBoxPrecomp {
 #endif
 };
 
+/// RayBoxPrecomp::octant() straight from the direction's sign bits (the reciprocal's sign is
+/// the direction's, -0.0 included), without waiting for the reciprocals' division: a branch on
+/// it (the wide kernels' octant dispatch, which random directions mispredict) resolves sooner.
+[[gnu::always_inline]] inline unsigned direction_octant(const Ray& ray) {
+#if defined(__SSE2__)
+    return unsigned(_mm_movemask_ps(_mm_loadu_ps(&ray.dir.x))) & 7u;
+#else
+    return unsigned(std::signbit(ray.dir.x)) | unsigned(std::signbit(ray.dir.y)) << 1 |
+           unsigned(std::signbit(ray.dir.z)) << 2;
+#endif
+}
+
 /// Slab test of a node's box against [tmin, tmax]. On a hit, t_entry is the entry distance
 /// (>= tmin). A NaN from 0 * inf (origin on a slab plane of an axis-parallel ray) is ignored by
 /// the comparisons, so it counts as inside that slab and can never turn a hit into a miss.

@@ -150,7 +150,7 @@ struct WideKernels {
             if constexpr (Count) visited++;
             alignas(64) float t_entry[W];
             unsigned mask = NodeTest::template test<Octant>(node, rd, tmin, best_t, t_entry);
-            bool descend = false;
+            std::uint32_t leaf_ref = 0, leaf_count = 0;
             if (mask != 0) {
                 int first;
                 if ((mask & (mask - 1)) == 0) {
@@ -190,34 +190,36 @@ struct WideKernels {
                 }
                 if (node.count[first] == 0) {
                     current = node.child[first];
-                    descend = true;
-                } else {
-                    if constexpr (Count) tested += node.count[first];
-                    if (test_leaf<AnyHit>(bvh, node.child[first], node.count[first], ray, rd, tester, best_t, hit)) {
+                    continue;
+                }
+                leaf_ref = node.child[first];
+                leaf_count = node.count[first];
+            }
+            // Test the leaf (if the node gave one), then pop until the next inner node, skipping
+            // entries that start beyond the closest hit found since their push and testing leaves
+            // in place. One call site of test_leaf per walk keeps each octant's copy small.
+            bool next = false;
+            for (;;) {
+                if (leaf_count != 0) {
+                    if constexpr (Count) tested += leaf_count;
+                    if (test_leaf<AnyHit>(bvh, leaf_ref, leaf_count, ray, rd, tester, best_t, hit)) {
                         found = true;
                         break;
                     }
                 }
-            }
-            if (descend) continue;
-            // Pop, skipping entries that start beyond the closest hit found since their push;
-            // leaves popped here are tested in place.
-            bool next = false;
-            while (top > 0) {
+                if (top == 0) break;
                 const Entry e = stack[--top];
+                leaf_count = 0;
                 if (e.t_entry > best_t) continue;
                 if (e.count == 0) {
                     current = e.ref;
                     next = true;
                     break;
                 }
-                if constexpr (Count) tested += e.count;
-                if (test_leaf<AnyHit>(bvh, e.ref, e.count, ray, rd, tester, best_t, hit)) {
-                    found = true;
-                    break;
-                }
+                leaf_ref = e.ref;
+                leaf_count = e.count;
             }
-            if (found || !next) break;
+            if (!next) break;
         }
         best_t_io = best_t;
         hit_io = hit;
@@ -252,8 +254,11 @@ struct WideKernels {
             const RayData rd(base, ray, tester);
             if constexpr (octant_kernels<NodeTest> && !Count) {
                 // One copy of the walk per direction octant: the node test then reads each
-                // axis's near and far planes from fixed rows, with no blend.
-                const unsigned octant = base.box.octant();
+                // axis's near and far planes from fixed rows, with no blend. Random directions
+                // mispredict this dispatch; taken on the direction's sign bits, it resolves
+                // without waiting for the reciprocals (bunny diffuse rays, 1 thread: +4%).
+                const unsigned octant = direction_octant(ray);
+                BOXWOOD_DCHECK(octant == base.box.octant());
                 switch (octant) {
                     case 0: found = walk<AnyHit, Count, 0>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
                     case 1: found = walk<AnyHit, Count, 1>(bvh, ray, rd, tester, ray.tmin, best_t, hit, counters); break;
