@@ -195,6 +195,24 @@ struct WideKernels {
                 leaf_ref = node.child[first];
                 leaf_count = node.count[first];
             }
+            if (leaf_count == 0) {
+                // No leaf from this node: pop on to the next inner node without entering the
+                // leaf loop below, around which the node test's registers are saved.
+                bool inner = false;
+                while (top > 0) {
+                    const Entry* e = &stack[--top];
+                    if (e->t_entry > best_t) continue;
+                    leaf_ref = e->ref;
+                    leaf_count = e->count;
+                    inner = leaf_count == 0;
+                    break;
+                }
+                if (inner) {
+                    current = leaf_ref;
+                    continue;
+                }
+                if (leaf_count == 0) break;  // the stack is empty
+            }
             // Test the leaf (if the node gave one), then pop until the next inner node, skipping
             // entries that start beyond the closest hit found since their push and testing leaves
             // in place. One call site of test_leaf per walk keeps each octant's copy small.
@@ -208,16 +226,18 @@ struct WideKernels {
                     }
                 }
                 if (top == 0) break;
-                const Entry e = stack[--top];
+                // The entry's fields read in place (a copy of the struct went through a stack
+                // temporary, a store and reload on every pop).
+                const Entry* e = &stack[--top];
                 leaf_count = 0;
-                if (e.t_entry > best_t) continue;
-                if (e.count == 0) {
-                    current = e.ref;
+                if (e->t_entry > best_t) continue;
+                leaf_ref = e->ref;
+                leaf_count = e->count;
+                if (leaf_count == 0) {
+                    current = leaf_ref;
                     next = true;
                     break;
                 }
-                leaf_ref = e.ref;
-                leaf_count = e.count;
             }
             if (!next) break;
         }
