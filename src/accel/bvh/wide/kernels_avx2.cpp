@@ -59,10 +59,14 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
     static constexpr bool octant_kernels = true;
     /// Octant >= 0: the direction's signs are known at compile time, so each axis's near and far
     /// rows are fixed and no blend picks them (the same values as the blends give).
+    /// The exits start at tmax rather than at infinity with a last min against tmax (as
+    /// intersect_box() does): the same mask for every input, as tmax is never NaN (a NaN exit is
+    /// skipped by either form) and t1 is only compared, never stored (a -0 / +0 tie may differ).
+    /// That frees the register that held infinity.
     template <int Octant>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline unsigned test(const WideNode<8>& node, const auto& r,
                                                                           float tmin, float tmax, float* t_entry) {
-        __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(infinity);
+        __m256 t0 = _mm256_set1_ps(tmin), t1 = _mm256_set1_ps(tmax);
         if constexpr (Octant >= 0) {
             for (int a = 0; a < 3; ++a) {
                 const bool negative = (Octant >> a & 1) != 0;
@@ -74,7 +78,6 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
                 t0 = _mm256_max_ps(t_near, t0);
                 t1 = _mm256_min_ps(t_far, t1);
             }
-            t1 = _mm256_min_ps(_mm256_set1_ps(tmax), t1);
             _mm256_store_ps(t_entry, t0);
             return unsigned(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
         }
@@ -87,7 +90,6 @@ struct Avx2NodeTest<8> : SimdBlockLeaves {
             t0 = _mm256_max_ps(t_near, t0);
             t1 = _mm256_min_ps(t_far, t1);
         }
-        t1 = _mm256_min_ps(_mm256_set1_ps(tmax), t1);
         _mm256_store_ps(t_entry, t0);
         return unsigned(_mm256_movemask_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ)));
     }
