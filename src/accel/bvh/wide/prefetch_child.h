@@ -16,6 +16,26 @@ namespace boxwood::bvh {
 template <int W>
 [[gnu::always_inline]] inline void prefetch_child(const WideBvh& bvh, std::uint32_t ref, std::uint32_t count,
                                                   bool block_leaves) {
+    if (block_leaves) {
+        // Fixed line counts, no loop: a node's four lines, or a block's three or four (it may
+        // straddle four: the last prefetch is at its last byte).
+        if (count == 0) {
+            const char* q = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
+            __builtin_prefetch(q);
+            __builtin_prefetch(q + 64);
+            if constexpr (sizeof(WideNode<W>) > 128) {
+                __builtin_prefetch(q + 128);
+                __builtin_prefetch(q + 192);
+            }
+        } else {
+            const char* q = reinterpret_cast<const char*>(bvh.blocks() + ref);
+            __builtin_prefetch(q);
+            __builtin_prefetch(q + 64);
+            __builtin_prefetch(q + 128);
+            __builtin_prefetch(q + sizeof(TriBlock4) - 1);
+        }
+        return;
+    }
     const char* p;
     std::size_t bytes;
     if (count == 0) {
