@@ -14,6 +14,7 @@
 /// leaf_simd4.h, bit-identical per lane (ties to the lowest primitive id either way); a pushed
 /// child is skipped only when its entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
+#include <type_traits>
 #include <utility>
 
 #include "boxwood/accel/bvh/wide_bvh.h"
@@ -87,6 +88,25 @@ struct WideKernels {
         std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
         float t_entry;
     };
+    /// An any-hit walk's entry: no entry distance, as nothing culls its pops (the walk ends at
+    /// the first hit, and until then every pushed entry starts within [tmin, tmax]).
+    struct AnyHitEntry {
+        std::uint32_t ref;
+        std::uint32_t count;
+    };
+    template <bool AnyHit>
+    using StackEntry = std::conditional_t<AnyHit, AnyHitEntry, Entry>;
+    template <bool AnyHit>
+    [[gnu::always_inline]] static StackEntry<AnyHit> make_entry(std::uint32_t ref, std::uint32_t count, float t) {
+        if constexpr (AnyHit) return {ref, count};
+        else return {ref, count, t};
+    }
+    /// True when a popped entry starts beyond the closest hit found since its push.
+    template <bool AnyHit>
+    [[gnu::always_inline]] static bool culled(const StackEntry<AnyHit>& e, float best_t) {
+        if constexpr (AnyHit) return false;
+        else return e.t_entry > best_t;
+    }
 
     /// A leaf's `count` triangles at `ref` (a triangle index, or a block index with
     /// NodeTest::block_leaves): the node test's SIMD triangle test on blocks where it has one
@@ -139,7 +159,7 @@ struct WideKernels {
         std::uint64_t visited = 0, tested = 0;
         bool found = false;
 
-        Entry stack[(W - 1) * max_tree_depth + W];
+        StackEntry<AnyHit> stack[(W - 1) * max_tree_depth + W];
         int top = 0;
         std::uint32_t current = 0;
         for (;;) {
@@ -160,7 +180,7 @@ struct WideKernels {
                     int now = __builtin_ctz(mask), later = __builtin_ctz(mask & (mask - 1));
                     if (visit_key<AnyHit>(t_entry[later], tmin, best_t) > visit_key<AnyHit>(t_entry[now], tmin, best_t))
                         std::swap(now, later);
-                    stack[top++] = Entry{node.child[later], node.count[later], t_entry[later]};
+                    stack[top++] = make_entry<AnyHit>(node.child[later], node.count[later], t_entry[later]);
                     prefetch_child<W>(bvh, node.child[later], node.count[later], NodeTest::block_leaves);
                     first = now;
                 } else {
@@ -182,7 +202,7 @@ struct WideKernels {
                     }
                     for (int k = n - 1; k > 0; --k) {
                         const int i = idx[k];
-                        stack[top++] = Entry{node.child[i], node.count[i], tv[k]};
+                        stack[top++] = make_entry<AnyHit>(node.child[i], node.count[i], tv[k]);
                         prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
                     }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
@@ -200,8 +220,8 @@ struct WideKernels {
                 // leaf loop below, around which the node test's registers are saved.
                 bool inner = false;
                 while (top > 0) {
-                    const Entry* e = &stack[--top];
-                    if (e->t_entry > best_t) continue;
+                    const auto* e = &stack[--top];
+                    if (culled<AnyHit>(*e, best_t)) continue;
                     leaf_ref = e->ref;
                     leaf_count = e->count;
                     inner = leaf_count == 0;
@@ -228,9 +248,9 @@ struct WideKernels {
                 if (top == 0) break;
                 // The entry's fields read in place (a copy of the struct went through a stack
                 // temporary, a store and reload on every pop).
-                const Entry* e = &stack[--top];
+                const auto* e = &stack[--top];
                 leaf_count = 0;
-                if (e->t_entry > best_t) continue;
+                if (culled<AnyHit>(*e, best_t)) continue;
                 leaf_ref = e->ref;
                 leaf_count = e->count;
                 if (leaf_count == 0) {
