@@ -56,8 +56,10 @@ void expect_same(const Ray& ray, RayHalf half) {
     EXPECT_EQ(simd.octant(), reference.octant());
     // The wide kernels' dispatch reads the octant off the direction's sign bits (no NaN there:
     // such rays are rejected first).
-    if (!std::isnan(ray.dir.x) && !std::isnan(ray.dir.y) && !std::isnan(ray.dir.z))
+    if (!std::isnan(ray.dir.x) && !std::isnan(ray.dir.y) && !std::isnan(ray.dir.z)) {
         EXPECT_EQ(direction_octant(ray), reference.octant());
+        EXPECT_EQ(direction_octant_scalar(ray), reference.octant());
+    }
 }
 
 TEST(RayBoxPrecomp, Sse2SetUpMatchesScalarDefinitionOnNastyDirections) {

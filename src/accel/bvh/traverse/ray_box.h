@@ -132,6 +132,13 @@ struct alignas(16) RayBoxPrecomp {
 #endif
 };
 
+/// direction_octant()'s readable definition (the build without SSE2 uses it; the tests compare
+/// the two).
+[[gnu::always_inline]] inline unsigned direction_octant_scalar(const Ray& ray) {
+    return unsigned(std::signbit(ray.dir.x)) | unsigned(std::signbit(ray.dir.y)) << 1 |
+           unsigned(std::signbit(ray.dir.z)) << 2;
+}
+
 /// RayBoxPrecomp::octant() straight from the direction's sign bits (the reciprocal's sign is
 /// the direction's, -0.0 included), without waiting for the reciprocals' division: a branch on
 /// it (the wide kernels' octant dispatch, which random directions mispredict) resolves sooner.
@@ -139,8 +146,7 @@ struct alignas(16) RayBoxPrecomp {
 #if defined(__SSE2__)
     return unsigned(_mm_movemask_ps(_mm_loadu_ps(&ray.dir.x))) & 7u;
 #else
-    return unsigned(std::signbit(ray.dir.x)) | unsigned(std::signbit(ray.dir.y)) << 1 |
-           unsigned(std::signbit(ray.dir.z)) << 2;
+    return direction_octant_scalar(ray);
 #endif
 }
 

@@ -13,9 +13,10 @@ namespace boxwood::bvh {
 
 namespace {
 
-/// The same IEEE operations as intersect_box(), one child per lane: (plane - org) * inv,
-/// entry = max(t_near, entry) and exit = min(t_far, exit), as max_ps(a, b) = a > b ? a : b
-/// and min_ps(a, b) = a < b ? a : b, NaN handling included.
+/// The entries and the hit mask of intersect_box(), one child per lane, with its IEEE
+/// operations: (plane - org) * inv, entry = max(t_near, entry) and exit = min(t_far, exit), as
+/// max_ps(a, b) = a > b ? a : b and min_ps(a, b) = a < b ? a : b, NaN handling included (the
+/// 8-wide test starts the exit at tmax, see there).
 template <int W>
 struct Avx2NodeTest;
 

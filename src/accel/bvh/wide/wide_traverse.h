@@ -6,9 +6,10 @@
 /// header, so the kernel is compiled for that ISA while the rest of the program is not; the
 /// node test type is a template argument, so no two ISAs share a symbol.
 ///
-/// Exactness: every node test computes, per child, exactly the IEEE operations of
-/// intersect_box() in ray_box.h (same conservative reciprocals, same max/min order), so it
-/// visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
+/// Exactness: every node test computes, per child, the entry and the hit mask of intersect_box()
+/// in ray_box.h with the same IEEE operations (same conservative reciprocals, same max order for
+/// the entry; the 8-wide AVX2 test starts the exit at tmax instead of ending with a min against
+/// it, which gives the same mask), so it visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
 /// two halves as in the binary kernel (forward_half_needed); leaves use the binary kernel's scalar
 /// triangle loop, or (SIMD node tests) the 4-lane twins of the scalar triangle tests in
 /// leaf_simd4.h, bit-identical per lane (ties to the lowest primitive id either way); a pushed
