@@ -16,39 +16,21 @@ namespace boxwood::bvh {
 template <int W>
 [[gnu::always_inline]] inline void prefetch_child(const WideBvh& bvh, std::uint32_t ref, std::uint32_t count,
                                                   bool block_leaves) {
-    if (block_leaves) {
-        // Fixed line counts, no loop: a node's four lines, or a block's three or four (it may
-        // straddle four: the last prefetch is at its last byte).
-        if (count == 0) {
-            const char* q = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
-            __builtin_prefetch(q);
-            __builtin_prefetch(q + 64);
-            if constexpr (sizeof(WideNode<W>) > 128) {
-                __builtin_prefetch(q + 128);
-                __builtin_prefetch(q + 192);
-            }
-        } else {
-            const char* q = reinterpret_cast<const char*>(bvh.blocks() + ref);
-            __builtin_prefetch(q);
-            __builtin_prefetch(q + 64);
-            __builtin_prefetch(q + 128);
-            __builtin_prefetch(q + sizeof(TriBlock4) - 1);
-        }
-        return;
-    }
-    const char* p;
-    std::size_t bytes;
+    // Fixed line counts where the size is known at compile time: the loops unroll (a loop over
+    // a size picked at run time cost 4 instructions a line: bunny diffuse rays -5% instructions).
     if (count == 0) {
-        p = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
-        bytes = sizeof(WideNode<W>);
+        const char* p = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
+        for (std::size_t line = 0; line < sizeof(WideNode<W>); line += 64) __builtin_prefetch(p + line);
     } else if (block_leaves) {
-        p = reinterpret_cast<const char*>(bvh.blocks() + ref);
-        bytes = sizeof(TriBlock4);
+        // A 176-byte block may straddle four lines: the last request is at its last byte.
+        const char* p = reinterpret_cast<const char*>(bvh.blocks() + ref);
+        for (std::size_t line = 0; line < sizeof(TriBlock4); line += 64) __builtin_prefetch(p + line);
+        __builtin_prefetch(p + sizeof(TriBlock4) - 1);
     } else {
-        p = reinterpret_cast<const char*>(bvh.triangles().data() + ref);
-        bytes = sizeof(Triangle) * std::min<std::uint32_t>(count, 4);
+        const char* p = reinterpret_cast<const char*>(bvh.triangles().data() + ref);
+        const std::size_t bytes = sizeof(Triangle) * std::min<std::uint32_t>(count, 4);
+        for (std::size_t line = 0; line < bytes; line += 64) __builtin_prefetch(p + line);
     }
-    for (std::size_t line = 0; line < bytes; line += 64) __builtin_prefetch(p + line);
 }
 
 }  // namespace boxwood::bvh

@@ -9,9 +9,9 @@
 /// Exactness: every node test computes, per child, the entry and the hit mask of intersect_box()
 /// in ray_box.h with the same IEEE operations (same conservative reciprocals, same max order for
 /// the entry; the 8-wide AVX2 test starts the exit at tmax instead of ending with a min against
-/// it, which gives the same mask), so it visits the same boxes as the binary kernel would; a ray with tmin < 0 is walked in the same
-/// two halves as in the binary kernel (forward_half_needed); leaves use the binary kernel's scalar
-/// triangle loop, or (SIMD node tests) the 4-lane twins of the scalar triangle tests in
+/// it, which gives the same mask), so it visits the same boxes as the binary kernel would; a ray
+/// with tmin < 0 is walked in the same two halves as in the binary kernel (forward_half_needed);
+/// leaves use the binary kernel's scalar triangle loop, or (SIMD node tests) the 4-lane twins of the scalar triangle tests in
 /// leaf_simd4.h, bit-identical per lane (ties to the lowest primitive id either way); a pushed
 /// child is skipped only when its entry is > the closest hit, as in the binary kernel.
 #include <cstdint>
@@ -218,7 +218,9 @@ struct WideKernels {
             }
             if (leaf_count == 0) {
                 // No leaf from this node: pop on to the next inner node without entering the
-                // leaf loop below, around which the node test's registers are saved.
+                // leaf loop below, around which gcc saves the node test's registers. (This loop
+                // and the leaf loop's pop are kept apart on purpose: one shared pop helper cost
+                // the bunny's diffuse rays 1.7% more instructions.)
                 bool inner = false;
                 while (top > 0) {
                     const auto* e = &stack[--top];
