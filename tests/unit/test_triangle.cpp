@@ -117,6 +117,45 @@ TEST(Triangle, DoubleFallbackAcceptsATieAtTmax) {
     EXPECT_TRUE(tester(ray, b, ha.t, again));
 }
 
+/// Whether a triangle is hit must depend on tmax only through t <= tmax: a hit found with
+/// tmax = inf is found again, with the same t, u and v, with tmax = that t (the closest-hit
+/// search passes the best t so far as tmax, and ties go to the lowest primitive id), and not with
+/// tmax just below it. Moller-Trumbore tests u, v and t on their products with det before it
+/// divides; a product test against tmax as well would break the first half at the rounding.
+template <TriangleTest Test>
+void expect_acceptance_is_t_le_tmax() {
+    // Rays aimed at the unit cube, where all but the huge hostile triangles lie.
+    std::vector<Triangle> tris = test::random_soup(200, 7);
+    const BBox box = test::bounds_of(tris);
+    const std::vector<Triangle> hostile = test::hostile_triangles(8);
+    tris.insert(tris.end(), hostile.begin(), hostile.end());
+    std::vector<Ray> rays = test::random_rays(box, 400, 9);
+    const std::vector<Ray> edge_rays = test::rays_at_edges_and_vertices(tris, box, 400, 10);
+    rays.insert(rays.end(), edge_rays.begin(), edge_rays.end());
+    int hits = 0;
+    for (const Ray& ray : rays) {
+        const TriangleTester<Test> tester(ray);
+        for (const Triangle& tri : tris) {
+            TriangleHit h, again;
+            if (!tester(ray, tri, infinity, h)) continue;
+            ++hits;
+            ASSERT_TRUE(tester(ray, tri, h.t, again)) << "t " << h.t;
+            EXPECT_EQ(again.t, h.t);
+            EXPECT_EQ(again.u, h.u);
+            EXPECT_EQ(again.v, h.v);
+            if (h.t > ray.tmin) {
+                EXPECT_FALSE(tester(ray, tri, std::nextafter(h.t, -infinity), again)) << "t " << h.t;
+            }
+        }
+    }
+    EXPECT_GT(hits, 100);
+}
+
+TEST(Triangle, AcceptanceDependsOnTmaxOnlyThroughT) {
+    expect_acceptance_is_t_le_tmax<TriangleTest::watertight>();
+    expect_acceptance_is_t_le_tmax<TriangleTest::moller_trumbore>();
+}
+
 }  // namespace
 }  // namespace boxwood
 

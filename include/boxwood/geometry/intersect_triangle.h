@@ -161,22 +161,34 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
 
 /// Moller-Trumbore ray-triangle test, double-sided, with no epsilon on the determinant
 /// (slivers still hit). Not watertight: a ray through a shared edge may miss both triangles.
+/// The barycentric and distance tests come before the division, on u, v and t times det with
+/// det's sign folded in (as Embree's Moller-Trumbore test does), so a miss costs no division:
+/// |det| in (0, inf); u' >= 0, v' >= 0 and u' + v' <= |det|; t' >= tmin x |det| (the surface a
+/// secondary ray starts on fails here); then t = t' / det itself must lie in [tmin, tmax] and be
+/// finite. (No t' <= tmax x |det| before the division: its rounding could refuse a triangle
+/// whose t equals tmax, and ties at the closest hit must go to the lowest primitive id.) The SIMD twins
+/// (leaf_simd4.h, packet_traverse.h) take the same steps in the same order.
 [[gnu::always_inline]] inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri,
                                                              float tmax, TriangleHit& hit) {
     const Vec3 e1 = tri.p1 - tri.p0, e2 = tri.p2 - tri.p0;
     const Vec3 pvec = cross(ray.dir, e2);
     const float det = dot(e1, pvec);
-    if (det == 0.0f || !std::isfinite(det)) return false;
-    const float inv_det = 1.0f / det;
+    const float abs_det = std::fabs(det);
+    if (!(abs_det > 0.0f && abs_det < infinity)) return false;  // 0, inf or NaN
+    // x * sign(det), exactly (a sign flip): the products with |det| below stand for u, v, t.
+    const auto with_sign = [neg = std::signbit(det)](float x) { return neg ? -x : x; };
     const Vec3 tvec = ray.org - tri.p0;
-    const float u = dot(tvec, pvec) * inv_det;
-    if (!(u >= 0.0f && u <= 1.0f)) return false;
+    const float u_det = dot(tvec, pvec), us = with_sign(u_det);
+    if (!(us >= 0.0f && us <= abs_det)) return false;
     const Vec3 qvec = cross(tvec, e1);
-    const float v = dot(ray.dir, qvec) * inv_det;
-    if (!(v >= 0.0f && u + v <= 1.0f)) return false;
-    const float t = dot(e2, qvec) * inv_det;
+    const float v_det = dot(ray.dir, qvec), vs = with_sign(v_det);
+    if (!(vs >= 0.0f && us + vs <= abs_det)) return false;
+    const float t_det = dot(e2, qvec), ts = with_sign(t_det);
+    if (!(ts >= ray.tmin * abs_det)) return false;
+    const float inv_det = 1.0f / det;
+    const float t = t_det * inv_det;
     if (!(t >= ray.tmin && t <= tmax) || !std::isfinite(t)) return false;  // t = inf is no hit
-    hit = {t, u, v};
+    hit = {t, u_det * inv_det, v_det * inv_det};
     return true;
 }
 

@@ -37,6 +37,8 @@ struct Ymm {
         return _mm_cvtss_f32(_mm_max_ss(m, _mm_shuffle_ps(m, m, 1)));
     }
     BW_INLINE __m256 sign(__m256 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }
+    /// a with its sign flipped where s has its sign bit set.
+    BW_INLINE __m256 xor_sign(__m256 a, __m256 s) { return _mm256_xor_ps(a, _mm256_and_ps(s, _mm256_set1_ps(-0.0f))); }
 };
 
 template <int N>
@@ -60,6 +62,7 @@ struct Avx2Lanes<8> {
     BW_INLINE M ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
     BW_INLINE F abs(F a) { return Ymm::abs(a); }
     BW_INLINE M sign(F a) { return Ymm::sign(a); }
+    BW_INLINE F xor_sign(F a, F s) { return Ymm::xor_sign(a, s); }
     BW_INLINE M lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
     BW_INLINE M gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
     BW_INLINE M eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
@@ -101,6 +104,7 @@ struct Avx2Lanes<16> {
     BW_INLINE M ge(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_GE_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_GE_OQ)}; }
     BW_INLINE F abs(F a) { return {Ymm::abs(a.lo), Ymm::abs(a.hi)}; }
     BW_INLINE M sign(F a) { return {Ymm::sign(a.lo), Ymm::sign(a.hi)}; }
+    BW_INLINE F xor_sign(F a, F s) { return {Ymm::xor_sign(a.lo, s.lo), Ymm::xor_sign(a.hi, s.hi)}; }
     BW_INLINE M lt(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_LT_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_LT_OQ)}; }
     BW_INLINE M gt(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_GT_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_GT_OQ)}; }
     BW_INLINE M eq(F a, F b) { return {_mm256_cmp_ps(a.lo, b.lo, _CMP_EQ_OQ), _mm256_cmp_ps(a.hi, b.hi, _CMP_EQ_OQ)}; }

@@ -49,6 +49,8 @@ struct Avx512Lanes<8> {
     BW_INLINE M ge(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_GE_OQ); }
     BW_INLINE F abs(F a) { return _mm256_and_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF))); }
     BW_INLINE M sign(F a) { return _mm256_cmplt_epi32_mask(_mm256_castps_si256(a), _mm256_setzero_si256()); }
+    /// a with its sign flipped where s has its sign bit set.
+    BW_INLINE F xor_sign(F a, F s) { return _mm256_xor_ps(a, _mm256_and_ps(s, _mm256_set1_ps(-0.0f))); }
     BW_INLINE M lt(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_LT_OQ); }
     BW_INLINE M gt(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_GT_OQ); }
     BW_INLINE M eq(F a, F b) { return _mm256_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
@@ -107,6 +109,7 @@ struct Avx512Lanes<16> {
     BW_INLINE M neq(F a, F b) { return cmp<_CMP_NEQ_OQ>(a, b); }
     BW_INLINE F abs(F a) { return {Avx512Lanes<8>::abs(a.lo), Avx512Lanes<8>::abs(a.hi)}; }
     BW_INLINE M sign(F a) { return M(unsigned(Avx512Lanes<8>::sign(a.lo)) | unsigned(Avx512Lanes<8>::sign(a.hi)) << 8); }
+    BW_INLINE F xor_sign(F a, F s) { return {Avx512Lanes<8>::xor_sign(a.lo, s.lo), Avx512Lanes<8>::xor_sign(a.hi, s.hi)}; }
     BW_INLINE M finite(F a) {
         return M(unsigned(Avx512Lanes<8>::finite(a.lo)) | unsigned(Avx512Lanes<8>::finite(a.hi)) << 8);
     }

@@ -115,6 +115,12 @@ struct ScalarLanes {
         for (int i = 0; i < N; ++i) r.v[i] = std::fabs(a.v[i]);
         return r;
     }
+    /// a with its sign flipped in the lanes where s has its sign bit set (exact).
+    static F xor_sign(F a, F s) {
+        F r;
+        for (int i = 0; i < N; ++i) r.v[i] = std::signbit(s.v[i]) ? -a.v[i] : a.v[i];
+        return r;
+    }
     /// Lanes whose sign bit is set (-0.0 included).
     static M sign(F a) {
         M m = 0;
@@ -333,7 +339,8 @@ struct PacketKernels {
     }
 
     /// One triangle (as test_triangle) with intersect_moller_trumbore()'s operations per lane, in
-    /// its order (e1, e2, pvec = dir x e2, det, 1 / det, u, qvec = tvec x e1, v, t; the triangle's
+    /// its order (e1, e2, pvec = dir x e2, det, u x det, qvec = tvec x e1, v and t x det, the
+    /// tests before the division, 1 / det, t, u, v, the test on t; the triangle's
     /// own e1 and e2 in scalar floats, the same values in every lane), so a lane passes exactly
     /// when the scalar test accepts, with its t, u and v. Runs on NL lanes from lane `first` with
     /// the lane operations LL (all N lanes with L, or one half with LH), reading the lanes' rays
@@ -361,22 +368,29 @@ struct PacketKernels {
         const FL det = LL::add(LL::add(LL::mul(e1x, pvx), LL::mul(e1y, pvy)), LL::mul(e1z, pvz));
         std::uint32_t m = (mask >> first) & lanes & LL::bits(LL::neq(det, zero)) & LL::bits(LL::finite(det));
         if (m == 0) return false;
-        const FL inv_det = LL::div(one, det);
+        // u, v and t times det, with det's sign folded in, tested before the division.
+        const FL abs_det = LL::abs(det);
         const FL tvx = LL::sub(LL::load(p.org[0] + first), LL::set1(p0[0]));
         const FL tvy = LL::sub(LL::load(p.org[1] + first), LL::set1(p0[1]));
         const FL tvz = LL::sub(LL::load(p.org[2] + first), LL::set1(p0[2]));
-        const FL u = LL::mul(LL::add(LL::add(LL::mul(tvx, pvx), LL::mul(tvy, pvy)), LL::mul(tvz, pvz)), inv_det);
-        m &= LL::bits(LL::ge(u, zero)) & LL::bits(LL::le(u, one));
+        const FL u_det = LL::add(LL::add(LL::mul(tvx, pvx), LL::mul(tvy, pvy)), LL::mul(tvz, pvz));
+        const FL us = LL::xor_sign(u_det, det);
+        m &= LL::bits(LL::ge(us, zero)) & LL::bits(LL::le(us, abs_det));
         if (m == 0) return false;
         const FL qvx = LL::sub(LL::mul(tvy, e1z), LL::mul(tvz, e1y));
         const FL qvy = LL::sub(LL::mul(tvz, e1x), LL::mul(tvx, e1z));
         const FL qvz = LL::sub(LL::mul(tvx, e1y), LL::mul(tvy, e1x));
-        const FL v = LL::mul(LL::add(LL::add(LL::mul(dx, qvx), LL::mul(dy, qvy)), LL::mul(dz, qvz)), inv_det);
-        const FL t = LL::mul(LL::add(LL::add(LL::mul(e2x, qvx), LL::mul(e2y, qvy)), LL::mul(e2z, qvz)), inv_det);
+        const FL v_det = LL::add(LL::add(LL::mul(dx, qvx), LL::mul(dy, qvy)), LL::mul(dz, qvz));
+        const FL t_det = LL::add(LL::add(LL::mul(e2x, qvx), LL::mul(e2y, qvy)), LL::mul(e2z, qvz));
+        const FL vs = LL::xor_sign(v_det, det), ts = LL::xor_sign(t_det, det);
         // Against each lane's own closest hit so far (p.best_t is current; g.best can lag).
-        m &= LL::bits(LL::ge(v, zero)) & LL::bits(LL::le(LL::add(u, v), one)) &
-             LL::bits(LL::ge(t, LL::load(p.tmin + first))) & LL::bits(LL::le(t, LL::load(p.best_t + first))) &
-             LL::bits(LL::finite(t));
+        const FL tmin = LL::load(p.tmin + first), best_t = LL::load(p.best_t + first);
+        m &= LL::bits(LL::ge(vs, zero)) & LL::bits(LL::le(LL::add(us, vs), abs_det)) &
+             LL::bits(LL::ge(ts, LL::mul(tmin, abs_det)));
+        if (m == 0) return false;
+        const FL inv_det = LL::div(one, det);
+        const FL t = LL::mul(t_det, inv_det), u = LL::mul(u_det, inv_det), v = LL::mul(v_det, inv_det);
+        m &= LL::bits(LL::ge(t, tmin)) & LL::bits(LL::le(t, best_t)) & LL::bits(LL::finite(t));
         if (m == 0) return false;
         if constexpr (AnyHit) {
             alive &= ~(m << first);
