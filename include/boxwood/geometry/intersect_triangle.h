@@ -166,8 +166,8 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
 /// |det| in (0, inf); u' >= 0, v' >= 0 and u' + v' <= |det|; t' >= tmin x |det| (the surface a
 /// secondary ray starts on fails here); then t = t' / det itself must lie in [tmin, tmax] and be
 /// finite. (No t' <= tmax x |det| before the division: its rounding could refuse a triangle
-/// whose t equals tmax, and ties at the closest hit must go to the lowest primitive id.) The SIMD twins
-/// (leaf_simd4.h, packet_traverse.h) take the same steps in the same order.
+/// whose t equals tmax, and ties at the closest hit must go to the lowest primitive id.) The
+/// SIMD twins (leaf_simd4.h, packet_traverse.h) take the same steps in the same order.
 [[gnu::always_inline]] inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri,
                                                              float tmax, TriangleHit& hit) {
     const Vec3 e1 = tri.p1 - tri.p0, e2 = tri.p2 - tri.p0;

@@ -187,7 +187,7 @@ struct MollerRay4 {
 /// the same t, u and v. (The scalar test's early u' <= |det| is implied by v' >= 0 and
 /// u' + v' <= |det|, as rounding is monotone, so the lanes skip it.) Only a block with a lane
 /// that passes before the division divides: on the bunny's diffuse rays (1 thread) that took
-/// 4% of the kernel's instructions and gave 2.6% more rays per second. All lanes of a block are tested
+/// 4.8% of the kernel's instructions and gave 6% more rays per second (performance.md part 14). All lanes of a block are tested
 /// against the closest hit at the block's start, then folded in with keep_closest (t <= closest
 /// so far; ties to the lowest prim), which gives the scalar loop's answer in any lane order.
 template <bool AnyHit>
