@@ -198,7 +198,7 @@ template <bool AnyHit>
     for (std::uint32_t base = 0; base < count; base += 4) {
         const TriBlock4& b = blocks[base / 4];
         // Edge-form blocks (TriBlock4): e1 and e2 as the scalar test computes them. Padding
-        // lanes hold zeros, so their det is 0 and they fail det_ok: no lane mask is needed.
+        // lanes hold zeros, so their det is 0 and they fail |det| > 0: no lane mask is needed.
         const __m128 p0x = _mm_load_ps(b.p[0]), p0y = _mm_load_ps(b.p[1]), p0z = _mm_load_ps(b.p[2]);
         const __m128 e1x = _mm_load_ps(b.p[3]), e1y = _mm_load_ps(b.p[4]), e1z = _mm_load_ps(b.p[5]);
         const __m128 e2x = _mm_load_ps(b.p[6]), e2y = _mm_load_ps(b.p[7]), e2z = _mm_load_ps(b.p[8]);
