@@ -164,8 +164,8 @@ inline bool intersect_watertight_double(const Ray& ray, const WatertightRay& w, 
 /// The barycentric and distance tests come before the division, on u, v and t times det with
 /// det's sign folded in (as Embree's Moller-Trumbore test does), so a miss costs no division:
 /// |det| in (0, inf); u' >= 0, v' >= 0 and u' + v' <= |det|; t' >= tmin x |det| (the surface a
-/// secondary ray starts on fails here); then t = t' / det itself must lie in [tmin, tmax] and be
-/// finite. (No t' <= tmax x |det| before the division: its rounding could refuse a triangle
+/// secondary ray starts on, met at t near 0, usually fails here); then t = t' / det itself must
+/// lie in [tmin, tmax] and be finite. (No t' <= tmax x |det| before the division: its rounding could refuse a triangle
 /// whose t equals tmax, and ties at the closest hit must go to the lowest primitive id.) The
 /// SIMD twins (leaf_simd4.h, packet_traverse.h) take the same steps in the same order.
 [[gnu::always_inline]] inline bool intersect_moller_trumbore(const Ray& ray, const Triangle& tri,

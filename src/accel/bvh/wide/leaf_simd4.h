@@ -187,9 +187,10 @@ struct MollerRay4 {
 /// the same t, u and v. (The scalar test's early u' <= |det| is implied by v' >= 0 and
 /// u' + v' <= |det|, as rounding is monotone, so the lanes skip it.) Only a block with a lane
 /// that passes before the division divides: on the bunny's diffuse rays (1 thread) that took
-/// 4.8% of the kernel's instructions and gave 6% more rays per second (performance.md part 14). All lanes of a block are tested
-/// against the closest hit at the block's start, then folded in with keep_closest (t <= closest
-/// so far; ties to the lowest prim), which gives the scalar loop's answer in any lane order.
+/// 4.8% of the kernel's instructions and gave 6% more rays per second (performance.md part 14).
+/// All lanes of a block are tested against the closest hit at the block's start, then folded in
+/// with keep_closest (t <= closest so far; ties to the lowest prim), which gives the scalar
+/// loop's answer in any lane order.
 template <bool AnyHit>
 [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_moller4(const TriBlock4* blocks, std::uint32_t count,
                                                                    const MollerRay4& r, float& best_t, Hit& hit) {
@@ -232,7 +233,7 @@ template <bool AnyHit>
         const __m128 t_in = _mm_cmp_ps(ts, _mm_mul_ps(r.tmin, abs_det), _CMP_GE_OQ);
         unsigned m = unsigned(_mm_movemask_ps(_mm_and_ps(inside, t_in)));
         if (m == 0) continue;
-        // A hit (or a tie at the range's ends): divide, and test t itself.
+        // Some lane passed: divide, and test the rounded t itself against [tmin, best_t].
         const __m128 inv_det = _mm_div_ps(one, det);
         const __m128 u = _mm_mul_ps(u_det, inv_det), v = _mm_mul_ps(v_det, inv_det), t = _mm_mul_ps(t_det, inv_det);
         const __m128 t_ok =

@@ -366,6 +366,7 @@ struct PacketKernels {
         const FL pvy = LL::sub(LL::mul(dz, e2x), LL::mul(dx, e2z));
         const FL pvz = LL::sub(LL::mul(dx, e2y), LL::mul(dy, e2x));
         const FL det = LL::add(LL::add(LL::mul(e1x, pvx), LL::mul(e1y, pvy)), LL::mul(e1z, pvz));
+        // det != 0 and finite: the scalar test's |det| in (0, inf), the same set.
         std::uint32_t m = (mask >> first) & lanes & LL::bits(LL::neq(det, zero)) & LL::bits(LL::finite(det));
         if (m == 0) return false;
         // u, v and t times det, with det's sign folded in, tested before the division.
