@@ -450,6 +450,8 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     intersect_fn_ = k.intersect;
     occluded_fn_ = k.occluded;
     counted_fn_ = k.counted;
+    intersect_from_fn_ = k.intersect_from;
+    occluded_from_fn_ = k.occluded_from;
     switch (isa_) {
         case SimdIsa::avx512: packet_ = bvh::packet_kernels_avx512(width_, options.triangle_test); break;
         case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_, options.triangle_test); break;

@@ -80,11 +80,25 @@ public:
     using IntersectFn = Hit (*)(const WideBvh&, const Ray&);
     using OccludedFn = bool (*)(const WideBvh&, const Ray&);
     using CountedFn = Hit (*)(const WideBvh&, const Ray&, TraversalCounters&);
+    using IntersectFromFn = void (*)(const WideBvh&, const Ray&, std::uint32_t node, float& best_t, Hit& hit);
+    using OccludedFromFn = bool (*)(const WideBvh&, const Ray&, std::uint32_t node);
     struct KernelSet {
         IntersectFn intersect = nullptr;
         OccludedFn occluded = nullptr;
         CountedFn counted = nullptr;
+        IntersectFromFn intersect_from = nullptr;
+        OccludedFromFn occluded_from = nullptr;
     };
+
+    /// The single-ray kernel over the subtree of inner node `node` alone, for a ray that
+    /// is_valid_ray() with tmin >= 0: folds the subtree's closest hit within [tmin, best_t] into
+    /// (best_t, hit) as keep_closest() does (at t == best_t the lower primitive id wins). The
+    /// packet kernels hand it a subtree that only a few of their lanes enter.
+    void intersect_from(const Ray& ray, std::uint32_t node, float& best_t, Hit& hit) const {
+        intersect_from_fn_(*this, ray, node, best_t, hit);
+    }
+    /// Whether a triangle of inner node `node`'s subtree occludes the ray (as intersect_from).
+    bool occluded_from(const Ray& ray, std::uint32_t node) const { return occluded_from_fn_(*this, ray, node); }
 
     using PacketIntersectFn = void (*)(const WideBvh&, const Ray* rays, int count, std::uint32_t active, Hit* hits);
     using PacketOccludedFn = std::uint32_t (*)(const WideBvh&, const Ray* rays, int count, std::uint32_t active);
@@ -113,6 +127,8 @@ private:
     IntersectFn intersect_fn_ = nullptr;
     OccludedFn occluded_fn_ = nullptr;
     CountedFn counted_fn_ = nullptr;
+    IntersectFromFn intersect_from_fn_ = nullptr;
+    OccludedFromFn occluded_from_fn_ = nullptr;
     PacketKernelSet packet_;  ///< the ISA's packet kernels for the triangle test (never null)
 };
 

@@ -28,6 +28,7 @@
 ///    kernel, which owns that case.
 #include <algorithm>
 #include <cmath>
+#include <bit>
 #include <cstdint>
 #include <utility>
 
@@ -463,6 +464,43 @@ struct PacketKernels {
         return changed;
     }
 
+    /// An inner node entered by at most this many lanes is walked lane by lane by the single-ray
+    /// kernel (walk_alone), as Embree's hybrid kernels switch to single rays.
+    static constexpr int single_ray_lanes = N / 4;
+    /// When at least this many children pass a node's interval test, the lanes diverge: inner
+    /// children then get each lane's slab test too, so their masks hold only the lanes that enter
+    /// them (and a subtree few lanes enter goes to walk_alone). Coherent packets, whose interval
+    /// test passes fewer, skip those tests. (2.47M-triangle terrain seen from afar, 512x512
+    /// primary rays, 1 thread: packet8 +24%, packet16 +34%; Sibenik +1.7% / -2.5%, the bunny
+    /// +0.6% / -4.3%; performance.md part 15.)
+    static constexpr int divergent_children = 3;
+
+    /// The lanes of `mask` walk inner node `node`'s subtree one at a time with the single-ray
+    /// kernel (WideBvh::intersect_from: the closest hit within [tmin, the lane's closest hit so
+    /// far], folded in as keep_closest() folds a triangle's, so the result is the one the packet
+    /// walk would give), then go on in the packet with their closest hits updated. Any hit: an
+    /// occluded lane leaves `alive`.
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void walk_alone(const WideBvh& bvh, const Ray* rays,
+                                                                            PacketRays<N>& p, Group& g,
+                                                                            std::uint32_t group, std::uint32_t node,
+                                                                            std::uint32_t mask, std::uint32_t& alive) {
+        for (std::uint32_t m = mask; m != 0; m &= m - 1) {
+            const int lane = __builtin_ctz(m);
+            if constexpr (AnyHit) {
+                if (bvh.occluded_from(rays[lane], node)) alive &= ~(1u << lane);
+            } else {
+                Ray r = rays[lane];
+                r.tmax = p.best_t[lane];
+                bvh.intersect_from(r, node, p.best_t[lane], p.hit[lane]);
+            }
+        }
+        if constexpr (!AnyHit) {
+            g.best = L::load(p.best_t);
+            g.fr.best_hi = L::reduce_max(g.best, group);
+        }
+    }
+
     /// One group: lanes of `group` share direction signs and (watertight) the axis permutation,
     /// `key`: the signs (bit a set: negative on axis a) | 8 x the dominant axis (watertight).
     template <bool AnyHit>
@@ -503,7 +541,13 @@ struct PacketKernels {
         int top = 0;
         Entry cur{0, 0, group, 0.0f};
         for (;;) {
-            if (cur.count == 0) {
+            if (cur.count == 0 && std::popcount(cur.mask) <= single_ray_lanes) {
+                // Few lanes enter this subtree: each walks it alone.
+                walk_alone<AnyHit>(bvh, rays, p, g, group, cur.ref, cur.mask, alive);
+                if constexpr (AnyHit) {
+                    if (alive == 0) break;
+                }
+            } else if (cur.count == 0) {
                 // Inner node: the children some lane of cur.mask enters; descend into the
                 // nearest, push the others (nearest popped first).
                 const WideNode<W>& node = nodes[cur.ref];
@@ -511,16 +555,20 @@ struct PacketKernels {
                 int n = 0;
                 if (g.fr.enabled) {
                     // Coherent lanes: one interval test for all children and lanes (empty slots
-                    // fail it too). Inner children keep cur.mask (their lanes are culled at pop
-                    // and further down); leaves get each lane's own slab test, which decides
-                    // which lanes test their triangles. Entries are the interval's lower bound.
+                    // fail it too). Leaves get each lane's own slab test, which decides which
+                    // lanes test their triangles; inner children keep cur.mask (their lanes are
+                    // culled at pop and further down) unless the lanes diverge here
+                    // (divergent_children), when they get it too. Entries are the interval's
+                    // lower bound.
                     alignas(64) float t_lo[W];
-                    for (std::uint32_t c = frustum_test(node, g, t_lo); c != 0; c &= c - 1) {
+                    const std::uint32_t passed = frustum_test(node, g, t_lo);
+                    const bool lane_test_inner = std::popcount(passed) >= divergent_children;
+                    for (std::uint32_t c = passed; c != 0; c &= c - 1) {
                         const int i = __builtin_ctz(c);
                         // Lanes whose closest hit is nearer than the interval's entry bound are done here.
                         std::uint32_t m = cur.mask & L::bits(L::le(L::set1(t_lo[i]), g.best));
                         if (m == 0) continue;
-                        if (node.count[i] != 0) {
+                        if (lane_test_inner || node.count[i] != 0) {
                             m &= lane_test(node, i, g).first;
                             if (m == 0) continue;
                         }

@@ -143,8 +143,9 @@ struct WideKernels {
         }
     }
 
-    /// One traversal of the tree with the node test's ray data `rd` (one half of the ray, see
-    /// ray_box.h) over [box_tmin, best_t], updating the closest hit (best_t, hit). Octant >= 0:
+    /// One traversal of the tree (of the subtree of inner node `start`) with the node test's ray
+    /// data `rd` (one half of the ray, see ray_box.h) over [box_tmin, best_t], updating the
+    /// closest hit (best_t, hit). Octant >= 0:
     /// the ray's direction signs (bit a: negative on axis a), fixed at compile time for node
     /// tests that take it (octant_kernels); -1: read from rd.
     template <bool AnyHit, bool Count, int Octant = -1>
@@ -152,7 +153,8 @@ struct WideKernels {
                                                                       const RayData& rd,
                                                                       const TriangleTester<Test>& tester,
                                                                       float box_tmin, float& best_t_io, Hit& hit_io,
-                                                                      TraversalCounters* counters) {
+                                                                      TraversalCounters* counters,
+                                                                      std::uint32_t start = 0) {
         const WideNode<W>* nodes = bvh.template nodes<W>();
         const float tmin = box_tmin;
         float best_t = best_t_io;  // locals, so the hot state stays in registers
@@ -162,7 +164,7 @@ struct WideKernels {
 
         StackEntry<AnyHit> stack[(W - 1) * max_tree_depth + W];
         int top = 0;
-        std::uint32_t current = 0;
+        std::uint32_t current = start;
         for (;;) {
             const WideNode<W>& node = nodes[current];
             // The child and count line (W = 8; at W = 4 it is the last bounds line) is read only
@@ -340,7 +342,29 @@ struct WideKernels {
         run<false, true>(b, ray, h, &c);
         return h;
     }
-    static WideBvh::KernelSet set() { return {&intersect, &occluded, &counted}; }
+    /// One forward walk of inner node `node`'s subtree (WideBvh::intersect_from), with the
+    /// directions read from the ray data (the blended copy, not an octant's): the packet kernels'
+    /// rays have tmin >= 0 and pass is_valid_ray().
+    template <bool AnyHit>
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run_from(const WideBvh& bvh, const Ray& ray,
+                                                                          std::uint32_t node, float& best_t,
+                                                                          Hit& hit) {
+        BOXWOOD_DCHECK(is_valid_ray(ray) && !(ray.tmin < 0.0f) && node < bvh.node_count());
+        const TriangleTester<Test> tester(ray);
+        const WideRayBase base(ray, RayHalf::forward);
+        const RayData rd(base, ray, tester);
+        return walk<AnyHit, false>(bvh, ray, rd, tester, ray.tmin, best_t, hit, nullptr, node);
+    }
+    BOXWOOD_WIDE_TARGET static void intersect_from(const WideBvh& b, const Ray& ray, std::uint32_t node, float& best_t,
+                                                   Hit& hit) {
+        run_from<false>(b, ray, node, best_t, hit);
+    }
+    BOXWOOD_WIDE_TARGET static bool occluded_from(const WideBvh& b, const Ray& ray, std::uint32_t node) {
+        float best_t = ray.tmax;
+        Hit h;
+        return run_from<true>(b, ray, node, best_t, h);
+    }
+    static WideBvh::KernelSet set() { return {&intersect, &occluded, &counted, &intersect_from, &occluded_from}; }
 };
 
 /// The kernels of one node test for width 4 or 8 and either triangle test.
