@@ -452,6 +452,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     counted_fn_ = k.counted;
     intersect_from_fn_ = k.intersect_from;
     occluded_from_fn_ = k.occluded_from;
+    BOXWOOD_CHECK(intersect_fn_ && occluded_fn_ && counted_fn_ && intersect_from_fn_ && occluded_from_fn_);
     switch (isa_) {
         case SimdIsa::avx512: packet_ = bvh::packet_kernels_avx512(width_, options.triangle_test); break;
         case SimdIsa::avx2: packet_ = bvh::packet_kernels_avx2(width_, options.triangle_test); break;

@@ -13,9 +13,14 @@
 ///  - A node's children are culled for the whole group by an interval test that bounds every
 ///    lane's own slab test (frustum_test(): it only removes children no lane could enter); a
 ///    leaf's triangles are tested for the lanes whose own slab test (intersect_box()'s operations,
-///    the lane's closest hit as tmax) enters the leaf's box. Without usable intervals every child
-///    gets the per-lane test. Entries (pushed or descended into) drop the lanes whose closest hit
-///    is nearer than a lower bound of their entry distance, the single-ray kernel's skip rule.
+///    the lane's closest hit as tmax) enters the leaf's box; where the lanes diverge
+///    (divergent_children) inner children get that per-lane test too. Without usable intervals
+///    every child gets the per-lane test. Entries (pushed or descended into) drop the lanes whose
+///    closest hit is nearer than a lower bound of their entry distance, the single-ray kernel's
+///    skip rule.
+///  - An inner entry of at most N/4 lanes is handed over (walk_alone): each lane walks that
+///    subtree with the single-ray kernel itself (WideBvh::intersect_from / occluded_from, over
+///    [tmin, the lane's closest hit so far]), which folds its hits in with keep_closest() too.
 ///  - Triangles, watertight: the float inside/outside part of intersect_watertight() per lane;
 ///    lanes the ray passes through get the scalar test's double-precision t, u, v (the float
 ///    decision being the same), lanes with an edge function exactly 0 or a non-finite sum the
