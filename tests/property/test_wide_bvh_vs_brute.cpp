@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <functional>
 #include <set>
 #include <tuple>
@@ -244,6 +245,62 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
             }
         }
     }
+}
+
+/// WideBvh::intersect_from / occluded_from (the packet kernels' hand-over to single rays): from
+/// the root with an empty closest hit they are intersect / occluded exactly, and they fold a
+/// seeded closest hit as keep_closest() does: a tie at t keeps the lower primitive id. The
+/// packet suite covers inner-node starts (an empty hand-over fails it).
+TEST(WideBvhSubtreeWalk, FromTheRootIsTheKernelAndFoldsTiesToTheLowerId) {
+    const auto same = [](const Hit& a, const Hit& b) {
+        return std::memcmp(&a, &b, sizeof(Hit)) == 0;
+    };
+    int checked = 0, folded = 0;
+    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+        if (!simd_isa_supported(isa)) continue;
+        for (int width : {4, 8}) {
+            for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
+                BuildOptions options;
+                options.width = width;
+                options.isa = isa;
+                options.triangle_test = test;
+                for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+                    SCOPED_TRACE(cases()[ci].name + " w" + std::to_string(width) + " " + to_string(isa) + " " +
+                                 to_string(test));
+                    const auto accel = build_accel(cases()[ci].triangles, options);
+                    const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+                    ASSERT_NE(wide, nullptr);
+                    if (wide->node_count() == 0) continue;
+                    for (const Ray& r : cases()[ci].rays) {
+                        if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
+                        const Hit h = wide->intersect(r);
+                        float best_t = r.tmax;
+                        Hit hit;
+                        wide->intersect_from(r, 0, best_t, hit);
+                        ASSERT_TRUE(same(hit, h));
+                        ASSERT_EQ(best_t, h.is_hit() ? h.t : r.tmax);
+                        ASSERT_EQ(wide->occluded_from(r, 0), wide->occluded(r));
+                        ++checked;
+                        if (!h.is_hit()) continue;
+                        // A seed at the same t with a higher id loses; one with id 0 stays (an
+                        // equal id does not replace it either).
+                        const Hit higher{h.t, h.prim + 1, 0.25f, 0.25f}, lowest{h.t, 0u, 0.25f, 0.25f};
+                        best_t = h.t;
+                        hit = higher;
+                        wide->intersect_from(r, 0, best_t, hit);
+                        ASSERT_TRUE(same(hit, h));
+                        best_t = h.t;
+                        hit = lowest;
+                        wide->intersect_from(r, 0, best_t, hit);
+                        ASSERT_TRUE(same(hit, lowest));
+                        ++folded;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(checked, 1000);
+    EXPECT_GT(folded, 100);
 }
 
 TEST(WideBvhOptions, DefaultIsWideWithTheFastestIsa) {

@@ -32,8 +32,8 @@
 ///    miss; rays that needs_single_ray() (tmin < 0, a direction component below 1e-37) take the single-ray
 ///    kernel, which owns that case.
 #include <algorithm>
-#include <cmath>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 
@@ -495,15 +495,17 @@ struct PacketKernels {
             if constexpr (AnyHit) {
                 if (bvh.occluded_from(rays[lane], node)) alive &= ~(1u << lane);
             } else {
-                Ray r = rays[lane];
-                r.tmax = p.best_t[lane];
-                bvh.intersect_from(r, node, p.best_t[lane], p.hit[lane]);
+                bvh.intersect_from(rays[lane], node, p.best_t[lane], p.hit[lane]);  // over [tmin, best_t]
             }
         }
-        if constexpr (!AnyHit) {
-            g.best = L::load(p.best_t);
-            g.fr.best_hi = L::reduce_max(g.best, group);
-        }
+        if constexpr (!AnyHit) reload_best(p, g, group);
+    }
+
+    /// The group's closest hits (and the interval test's largest one) after some lane's changed.
+    [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void reload_best(const PacketRays<N>& p, Group& g,
+                                                                             std::uint32_t group) {
+        g.best = L::load(p.best_t);
+        g.fr.best_hi = L::reduce_max(g.best, group);
     }
 
     /// One group: lanes of `group` share direction signs and (watertight) the axis permutation,
@@ -598,10 +600,7 @@ struct PacketKernels {
                     continue;
                 }
             } else {
-                if (test_leaf<AnyHit>(bvh, cur.ref, cur.count, cur.mask, rays, p, g, alive)) {
-                    g.best = L::load(p.best_t);
-                    g.fr.best_hi = L::reduce_max(g.best, group);
-                }
+                if (test_leaf<AnyHit>(bvh, cur.ref, cur.count, cur.mask, rays, p, g, alive)) reload_best(p, g, group);
                 if constexpr (AnyHit) {
                     if (alive == 0) break;
                 }
