@@ -478,16 +478,27 @@ Json run_bench(const BenchConfig& cfg) {
                 j["agreement_with"] = systems[ref_k]->label();
             }
         }
-        // Ratios to Embree's single-ray row at the same thread count.
+        // Ratios to Embree at the same thread count: a boxwood packet row against Embree's
+        // packet16 row (rtcIntersect16, the bar issue 7 sets for packets) on the workloads that
+        // row ran, every other row and workload against Embree's single-ray row.
+        // `ratio_to_embree_kernel` names the Embree row each ratio divides by.
         if (embree_single) {
-            std::size_t e = 0;
-            for (std::size_t k = 0; k < systems.size(); ++k)
-                if (systems[k].get() == embree_single) e = k;
+            std::size_t e_single = systems.size(), e_packet = systems.size();
+            for (std::size_t k = 0; k < systems.size(); ++k) {
+                if (systems[k].get() == embree_single) e_single = k;
+                if (systems[k]->system == "embree" && systems[k]->kernel == "packet16") e_packet = k;
+            }
             for (std::size_t k = 0; k < systems.size(); ++k) {
                 if (systems[k]->system != "boxwood") continue;
-                for (const auto& [name, value] : row_json[k]["mrays_per_s"].items())
-                    if (row_json[e]["mrays_per_s"].contains(name))
-                        row_json[k]["ratio_to_embree"][name] = value.get<double>() / row_json[e]["mrays_per_s"][name].get<double>();
+                const bool packet_row = systems[k]->kernel.rfind("packet", 0) == 0;
+                for (const auto& [name, value] : row_json[k]["mrays_per_s"].items()) {
+                    std::size_t e = e_single;
+                    if (packet_row && e_packet != systems.size() && row_json[e_packet]["mrays_per_s"].contains(name))
+                        e = e_packet;
+                    if (!row_json[e]["mrays_per_s"].contains(name)) continue;
+                    row_json[k]["ratio_to_embree"][name] = value.get<double>() / row_json[e]["mrays_per_s"][name].get<double>();
+                    row_json[k]["ratio_to_embree_kernel"][name] = systems[e]->kernel;
+                }
             }
         }
         for (Json& j : row_json) results.push_back(std::move(j));

@@ -133,7 +133,8 @@ void print_table(const Json& report) {
         }
         std::printf(" %13s %13s %s\n", counts("primary").c_str(), counts("diffuse").c_str(), check.c_str());
     }
-    std::printf("\nMrays/s per workload; x<workload> = ratio to embree's single-ray row at the same thread count;\n"
+    std::printf("\nMrays/s per workload; x<workload> = ratio to embree's single-ray row at the same thread count\n"
+                "(packet rows: to embree's packet16 row on the workloads it ran);\n"
                 "n/tri = mean nodes visited / triangles tested per ray (counting pass, closest hit);\n"
                 "check = against brute force on a sample, then the lowest agreement with the reference row.\n");
     for (const auto& note : report["notes"]) std::printf("note: %s\n", note.get<std::string>().c_str());

@@ -136,6 +136,29 @@ TEST(CliBench, SuzanneAgreesAndEmitsTheSchema) {
     if (j["embree"]["available"].get<bool>()) {
         EXPECT_EQ(embree_rows, 4);  // single + packet16, on 1 and 2 threads
         EXPECT_TRUE(kernels.count("packet16"));
+        // Each ratio divides by the Embree row it names at the same thread count: packet rows by
+        // rtcIntersect16's on primary rays, every other row and workload by the single-ray row.
+        auto embree_rate = [&](int threads, const std::string& kernel, const std::string& workload) {
+            for (const auto& row : j["results"])
+                if (row["system"] == "embree" && row["threads"] == threads && row["kernel"] == kernel)
+                    return row["mrays_per_s"][workload].get<double>();
+            ADD_FAILURE() << "no embree " << kernel << " row at " << threads << " threads";
+            return 1.0;
+        };
+        int ratios = 0;
+        for (const auto& row : j["results"]) {
+            if (row["system"] != "boxwood") continue;
+            SCOPED_TRACE(row.dump());
+            const bool packet_row = row["kernel"].get<std::string>().rfind("packet", 0) == 0;
+            for (const auto& [workload, ratio] : row["ratio_to_embree"].items()) {
+                const std::string against = row["ratio_to_embree_kernel"][workload].get<std::string>();
+                EXPECT_EQ(against, packet_row && workload == "primary" ? "packet16" : "single") << workload;
+                EXPECT_DOUBLE_EQ(ratio.get<double>(), row["mrays_per_s"][workload].get<double>() /
+                                                          embree_rate(row["threads"].get<int>(), against, workload));
+                ++ratios;
+            }
+        }
+        EXPECT_GT(ratios, 0);
     } else {
         EXPECT_EQ(embree_rows, 0);
         EXPECT_FALSE(j["notes"].empty());  // says it was built without Embree
