@@ -249,8 +249,9 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
 
 /// WideBvh::intersect_from / occluded_from (the packet kernels' hand-over to single rays): from
 /// the root with an empty closest hit they are intersect / occluded exactly, and they fold a
-/// seeded closest hit as keep_closest() does: a tie at t keeps the lower primitive id. The
-/// packet suite covers inner-node starts (an empty hand-over fails it).
+/// seeded closest hit as keep_closest() does: a tie at t keeps the lower primitive id. Starts at
+/// inner nodes: FromAnInnerNodeIsBruteForceOverItsSubtree below, and the packet suite (an empty
+/// hand-over fails it).
 TEST(WideBvhSubtreeWalk, FromTheRootIsTheKernelAndFoldsTiesToTheLowerId) {
     const auto same = [](const Hit& a, const Hit& b) {
         return std::memcmp(&a, &b, sizeof(Hit)) == 0;
@@ -301,6 +302,98 @@ TEST(WideBvhSubtreeWalk, FromTheRootIsTheKernelAndFoldsTiesToTheLowerId) {
     }
     EXPECT_GT(checked, 1000);
     EXPECT_GT(folded, 100);
+}
+
+/// The primitive ids of every leaf in the subtree of inner node `start`, ascending.
+template <int W>
+std::vector<std::uint32_t> subtree_prims(const WideBvh& wide, std::uint32_t start) {
+    std::vector<std::uint32_t> prims, stack{start};
+    while (!stack.empty()) {
+        const WideNode<W>& n = wide.nodes<W>()[stack.back()];
+        stack.pop_back();
+        for (int i = 0; i < W; ++i) {
+            if (n.is_empty(i)) continue;
+            if (!n.is_leaf(i)) {
+                stack.push_back(n.child[i]);
+            } else if (wide.block_leaves()) {
+                for (std::uint32_t k = 0; k < n.count[i]; ++k) prims.push_back(wide.blocks()[n.child[i] + k / 4].prim[k % 4]);
+            } else {
+                for (std::uint32_t k = 0; k < n.count[i]; ++k) prims.push_back(wide.prim_ids()[n.child[i] + k]);
+            }
+        }
+    }
+    std::sort(prims.begin(), prims.end());
+    return prims;
+}
+
+/// From an inner node other than the root the subtree walk sees that subtree's triangles and
+/// no others: its answers are brute force's over exactly those triangles, bit for bit (the
+/// triangles in primitive-id order, so brute force's lowest index is the lowest id). A walk
+/// that restarted at the root, or stopped short of the subtree's deeper leaves, fails it.
+TEST(WideBvhSubtreeWalk, FromAnInnerNodeIsBruteForceOverItsSubtree) {
+    int checked = 0, differ_from_root = 0;
+    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+        if (!simd_isa_supported(isa)) continue;
+        for (int width : {4, 8}) {
+            for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
+                BuildOptions options;
+                options.width = width;
+                options.isa = isa;
+                options.triangle_test = test;
+                for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+                    const test::AccelCase& c = cases()[ci];
+                    // Real scans (brute force over a subtree of tens of thousands of triangles
+                    // for every ray): the default width and ISA only, and not under sanitizers.
+                    if (c.real_scan && (test::sanitized_build || width != 8 || isa != resolve_simd_isa(SimdIsa::auto_)))
+                        continue;
+                    // As in WideBvhVsBruteMollerTrumbore: Moller-Trumbore is not watertight.
+                    if (test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only)) continue;
+                    SCOPED_TRACE(c.name + " w" + std::to_string(width) + " " + to_string(isa) + " " + to_string(test));
+                    const auto accel = build_accel(c.triangles, options);
+                    const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+                    ASSERT_NE(wide, nullptr);
+                    // A few inner nodes past the root: the first, the middle and the last.
+                    if (wide->node_count() < 2) continue;
+                    const std::size_t n = wide->node_count();
+                    for (std::uint32_t start : {std::uint32_t(1), std::uint32_t(n / 2), std::uint32_t(n - 1)}) {
+                        const std::vector<std::uint32_t> prims =
+                            width == 4 ? subtree_prims<4>(*wide, start) : subtree_prims<8>(*wide, start);
+                        ASSERT_FALSE(prims.empty());
+                        std::vector<Triangle> subset;
+                        for (std::uint32_t p : prims) subset.push_back(c.triangles[p]);
+                        const BruteForce brute(subset, test);
+                        for (const Ray& r : c.rays) {
+                            if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
+                            const Hit want = brute.intersect(r);
+                            // Moller-Trumbore's rounding can put a hit where the exact ray passes
+                            // beside the triangle's box (teapot_in_stadium, |dir| ~ 6000: 2e-3
+                            // outside), which no culling walk sees; a closer hit hides it when
+                            // the whole tree answers. The watertight test is checked on every ray.
+                            if (test == TriangleTest::moller_trumbore && want.is_hit()) {
+                                const Vec3 p = r.org + r.dir * want.t;
+                                if (!subset[want.prim].bounds().contains(BBox{p, p})) continue;
+                            }
+                            float best_t = r.tmax;
+                            Hit got;
+                            wide->intersect_from(r, start, best_t, got);
+                            ASSERT_EQ(got.prim, want.is_hit() ? prims[want.prim] : want.prim);
+                            if (want.is_hit()) {
+                                ASSERT_EQ(got.t, want.t);
+                                ASSERT_EQ(got.u, want.u);
+                                ASSERT_EQ(got.v, want.v);
+                                ASSERT_EQ(best_t, want.t);
+                            }
+                            ASSERT_EQ(wide->occluded_from(r, start), brute.occluded(r));
+                            differ_from_root += got.prim != wide->intersect(r).prim;
+                            ++checked;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(checked, 1000);
+    EXPECT_GT(differ_from_root, 100);  // the subtrees' answers are not the whole tree's
 }
 
 TEST(WideBvhOptions, DefaultIsWideWithTheFastestIsa) {
