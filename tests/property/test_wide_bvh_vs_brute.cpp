@@ -30,8 +30,14 @@ BBox child_box(const WideNode<W>& n, int i) {
 template <int W>
 void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     ASSERT_EQ(wide.width(), W);
-    // Same triangles in the same leaf order.
+    // Same triangles in the same leaf order. Block leaves are the wide tree's only copy of the
+    // triangles; the binary tree's leaf-order copy stands in for them here.
     ASSERT_EQ(wide.prim_ids(), binary.prim_ids());
+    if (!wide.prim_ids().empty()) EXPECT_EQ(wide.triangles().empty(), wide.block_leaves());
+    const LeafTriangles& tris = wide.block_leaves() ? binary.triangles() : wide.triangles();
+    // Block leaves in depth-first slot order hold consecutive runs of the leaf order and of the
+    // blocks (the collapse's emission order).
+    std::uint32_t next_first = 0, next_block = 0;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> bin_leaves, wide_leaves;
     for (std::size_t i = 0; i < binary.nodes().size(); ++i) {
         const BvhNode& n = binary.nodes()[i];
@@ -84,7 +90,10 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                     const std::uint32_t nblocks = (n.count[i] + 3) / 4;
                     ASSERT_LE(std::uint64_t(n.child[i]) + nblocks, wide.block_count());
                     const TriBlock4* blocks = wide.blocks() + n.child[i];
-                    first = blocks[0].tri[0];
+                    EXPECT_EQ(n.child[i], next_block);
+                    first = next_first;
+                    next_first += n.count[i];
+                    next_block += nblocks;
                     for (std::uint32_t k = 0; k < nblocks * 4; ++k) {
                         const TriBlock4& b = blocks[k / 4];
                         const int lane = int(k % 4);
@@ -93,12 +102,11 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                             for (int row = 0; row < 9; ++row) EXPECT_EQ(b.p[row][lane], 0.0f);
                             continue;
                         }
-                        ASSERT_EQ(b.tri[lane], first + k);
-                        ASSERT_LT(b.tri[lane], wide.triangles().size());
+                        ASSERT_LT(first + k, wide.prim_ids().size());
                         EXPECT_EQ(b.prim[lane], wide.prim_ids()[first + k]);
                         // All nine coordinates: p0, then p1 and p2, or (Moller-Trumbore) the
                         // edges p1 - p0 and p2 - p0.
-                        const Triangle& t = wide.triangles()[first + k];
+                        const Triangle& t = tris[first + k];
                         const bool edges = wide.edge_blocks();
                         const Vec3 v[3] = {t.p0, edges ? t.p1 - t.p0 : t.p1, edges ? t.p2 - t.p0 : t.p2};
                         for (int row = 0; row < 9; ++row)
@@ -106,10 +114,10 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                     }
                 }
                 wide_leaves.push_back({first, n.count[i]});
-                ASSERT_LE(std::uint64_t(first) + n.count[i], wide.triangles().size());
+                ASSERT_LE(std::uint64_t(first) + n.count[i], tris.size());
                 for (std::uint32_t t = first; t < first + n.count[i]; ++t) {
                     // sbvh leaves bound parts of triangles (clipped references): they must meet them.
-                    const BBox tb = wide.triangles()[t].bounds();
+                    const BBox tb = tris[t].bounds();
                     if (spatial) EXPECT_FALSE((BBox{max(tb.lo, box.lo), min(tb.hi, box.hi)}.is_empty()));
                     else EXPECT_TRUE(box.contains(tb));
                 }
@@ -145,7 +153,7 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         EXPECT_TRUE(one_binary_leaf || count <= 8) << "merged leaf of " << count << " triangles";
         next = first + count;
     }
-    EXPECT_EQ(next, wide.triangles().size());
+    EXPECT_EQ(next, wide.prim_ids().size());
     EXPECT_EQ(st.nodes, inner + leaves);
     EXPECT_EQ(st.leaves, leaves);
     EXPECT_EQ(st.max_depth, depth_max);

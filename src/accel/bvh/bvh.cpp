@@ -116,7 +116,8 @@ void parallel_each(std::size_t n, Body&& body) {
     });
 }
 
-BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree) {
+BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree,
+                              bool leaf_triangles) {
     // Keep degenerate triangles out; remember each kept triangle's primitive id. The test is
     // the costly part (double precision), so it runs in parallel; the compaction is one pass.
     std::vector<std::uint32_t> kept;
@@ -159,18 +160,22 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     }
     const std::span<const std::uint32_t> leaf_order = keep ? std::span<const std::uint32_t>(tree.prim_order)
                                                            : std::span<const std::uint32_t>(flat.leaf_order);
-    out.triangles.resize(leaf_order.size());
     out.prim_ids.resize(leaf_order.size());
-    parallel_each(leaf_order.size(), [&](std::size_t i) {
-        out.prim_ids[i] = kept[leaf_order[i]];
-        out.triangles[i] = triangles[out.prim_ids[i]];
-    });
+    if (leaf_triangles) {
+        out.triangles.resize(leaf_order.size());
+        parallel_each(leaf_order.size(), [&](std::size_t i) {
+            out.prim_ids[i] = kept[leaf_order[i]];
+            out.triangles[i] = triangles[out.prim_ids[i]];
+        });
+    } else {
+        parallel_each(leaf_order.size(), [&](std::size_t i) { out.prim_ids[i] = kept[leaf_order[i]]; });
+    }
     if (keep) {
         UninitVector<std::uint32_t>().swap(tree.prim_order);  // prim_ids now holds what the collapse needs
         out.tree = std::move(tree);
     }
     out.degenerate = triangles.size() - kept.size();
-    if (options.builder == "sbvh") out.references = out.triangles.size();
+    if (options.builder == "sbvh") out.references = out.prim_ids.size();
     return out;
 }
 
@@ -182,10 +187,11 @@ void run_on_threads(int threads, const std::function<void()>& fn) {
     arena.execute(fn);
 }
 
-BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree) {
+BinaryBuild build_binary(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree,
+                         bool leaf_triangles) {
     // Every parallel step of the build (oneTBB) runs in an arena of options.threads threads.
     BinaryBuild out;
-    run_on_threads(options.threads, [&] { out = build_binary_here(triangles, options, keep_tree); });
+    run_on_threads(options.threads, [&] { out = build_binary_here(triangles, options, keep_tree, leaf_triangles); });
     return out;
 }
 

@@ -66,12 +66,12 @@ private:
 template <int W, class Out, class BinaryNodes>
 class Collapser {
 public:
-    /// With `blocks`, leaves reference TriBlock4s made from `tris`/`prims` (leaf order), in
-    /// edge form with `edges` (TriBlock4).
+    /// With `blocks`, leaves reference TriBlock4s made from the input triangles `input` through
+    /// `prims` (the primitive ids in leaf order), in edge form with `edges` (TriBlock4).
     Collapser(const BinaryNodes& bin, Out& out,
               std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, bool edges,
-              const LeafTriangles& tris, const LeafPrimIds& prims, const CollapseCosts& costs)
-        : bin_(bin), out_(out), blocks_(blocks), edges_(edges), tris_(tris), prims_(prims), costs_(costs) {}
+              std::span<const Triangle> input, const LeafPrimIds& prims, const CollapseCosts& costs)
+        : bin_(bin), out_(out), blocks_(blocks), edges_(edges), input_(input), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
@@ -91,7 +91,7 @@ public:
         leaf_.resize(bin_.size());
         sizes_.resize(bin_.size());
         compute_costs(0, 0);
-        BOXWOOD_CHECK(first_[0] == 0 && count_[0] == tris_.size());  // the leaves cover the leaf order
+        BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
         out_.resize(total.nodes);
         if (blocks_) blocks_->resize(total.blocks);
@@ -289,15 +289,14 @@ private:
             for (int lane = 0; lane < 4; ++lane) {
                 const std::uint32_t i = base + std::uint32_t(lane);
                 if (i < count) {
-                    const Triangle& t = tris_[first + i];
+                    const Triangle& t = input_[prims_[first + i]];
                     // Edge form: the same float subtractions as intersect_moller_trumbore's.
                     const Vec3 v[3] = {t.p0, edges_ ? t.p1 - t.p0 : t.p1, edges_ ? t.p2 - t.p0 : t.p2};
                     for (int k = 0; k < 3; ++k)
                         for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = v[k][a];
-                    b.tri[lane] = first + i;
                     b.prim[lane] = prims_[first + i];
                 } else {
-                    b.tri[lane] = b.prim[lane] = invalid_prim;
+                    b.prim[lane] = invalid_prim;
                 }
             }
             (*blocks_)[at++] = b;
@@ -309,7 +308,7 @@ private:
     Out& out_;  ///< every node written by place() (NodeLines)
     std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
     bool edges_;
-    const LeafTriangles& tris_;
+    std::span<const Triangle> input_;  ///< the triangles as given (primitive-id order)
     const LeafPrimIds& prims_;
     CollapseCosts costs_;
     static constexpr int cost_parallel_depth = 8;  ///< compute_costs: tasks in the top levels only,
@@ -400,11 +399,13 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     isa_ = resolve_simd_isa(options.isa);
     const auto start = std::chrono::steady_clock::now();
     // The builder's tree itself where its leaves are in order (no flattening pass).
-    bvh::BinaryBuild built = bvh::build_binary(triangles, options, /*keep_tree=*/true);
+    // SIMD leaves hold their triangles' coordinates themselves: no leaf-order copy for them
+    // (36 bytes a triangle), the collapse reads the input through the primitive ids.
+    block_leaves_ = isa_ != SimdIsa::scalar;
+    bvh::BinaryBuild built = bvh::build_binary(triangles, options, /*keep_tree=*/true, /*leaf_triangles=*/!block_leaves_);
     triangles_ = std::move(built.triangles);
     prim_ids_ = std::move(built.prim_ids);
 
-    block_leaves_ = isa_ != SimdIsa::scalar;
     edge_blocks_ = block_leaves_ && options.triangle_test == TriangleTest::moller_trumbore;
     auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     const CollapseCosts costs;
@@ -415,7 +416,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         bvh::run_on_threads(options.threads, [&] {
             auto run = [&](const auto& binary) {
                 Collapser<W, decltype(out), std::decay_t<decltype(binary)>>(binary, out, blocks, edge_blocks_,
-                                                                            triangles_, prim_ids_, costs)
+                                                                            triangles, prim_ids_, costs)
                     .run();
             };
             if (!built.tree.nodes.empty()) run(built.tree.nodes);

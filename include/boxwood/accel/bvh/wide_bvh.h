@@ -31,18 +31,17 @@ struct alignas(64) WideNode {
 static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
 
 /// Four triangles of one leaf in structure-of-arrays form for the SIMD triangle test:
-/// p[3 * v + axis][lane] is vertex v's coordinate; tri[lane] is the triangle's index in
-/// triangles() (leaf order), prim[lane] its primitive id. A leaf of n triangles owns
-/// ceil(n / 4) consecutive blocks; lanes past n repeat nothing (tri = prim = invalid_prim,
-/// coordinates 0). With the Moller-Trumbore test (WideBvh::edge_blocks()) rows 3-8 hold the
-/// edges e1 = p1 - p0 and e2 = p2 - p0 instead of p1 and p2, the float differences the test
-/// itself would take.
+/// p[3 * v + axis][lane] is vertex v's coordinate, prim[lane] the triangle's primitive id. A
+/// leaf of n triangles owns ceil(n / 4) consecutive blocks; lanes past n repeat nothing (prim =
+/// invalid_prim, coordinates 0). With the Moller-Trumbore test (WideBvh::edge_blocks()) rows
+/// 3-8 hold the edges e1 = p1 - p0 and e2 = p2 - p0 instead of p1 and p2, the float
+/// differences the test itself would take. The blocks are the leaves' only copy of the
+/// triangles (triangles() is empty with block leaves).
 struct alignas(16) TriBlock4 {
     float p[9][4];
-    std::uint32_t tri[4];
     std::uint32_t prim[4];
 };
-static_assert(sizeof(TriBlock4) == 176);
+static_assert(sizeof(TriBlock4) == 160);
 
 class WideBvh final : public Accel {
 public:
@@ -68,6 +67,7 @@ public:
         return reinterpret_cast<const WideNode<W>*>(node_storage_.data());
     }
     std::size_t node_count() const { return node_count_; }
+    /// The triangles in leaf order for the scalar ISA's leaves; empty with block leaves.
     const LeafTriangles& triangles() const { return triangles_; }
     const LeafPrimIds& prim_ids() const { return prim_ids_; }
     /// True when leaves reference blocks() (the SIMD ISAs) rather than triangles().

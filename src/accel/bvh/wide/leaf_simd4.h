@@ -106,8 +106,8 @@ struct WatertightRay4 {
 template <bool AnyHit>
 [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_watertight4(const TriBlock4* blocks, std::uint32_t count,
                                                                        const Ray& ray, const WatertightRay& w,
-                                                                       const WatertightRay4& r, const Triangle* tris,
-                                                                       float& best_t, Hit& hit) {
+                                                                       const WatertightRay4& r, float& best_t,
+                                                                       Hit& hit) {
     const __m128 zero = _mm_setzero_ps();
     const __m128 sign = _mm_set1_ps(-0.0f);
     const __m128 inf = _mm_set1_ps(infinity);
@@ -160,7 +160,12 @@ template <bool AnyHit>
         for (unsigned m = m_scalar_edges; m != 0; m &= m - 1) {
             const int lane = __builtin_ctz(m);
             TriangleHit h;
-            if (!intersect_watertight(ray, w, tris[b.tri[lane]], best_t, h)) continue;
+            // The block's rows are the triangle's own floats (vertex form): the scalar test
+            // on a copy of them is the test on the triangle.
+            const Triangle t{{b.p[0][lane], b.p[1][lane], b.p[2][lane]},
+                             {b.p[3][lane], b.p[4][lane], b.p[5][lane]},
+                             {b.p[6][lane], b.p[7][lane], b.p[8][lane]}};
+            if (!intersect_watertight(ray, w, t, best_t, h)) continue;
             if constexpr (AnyHit) return true;
             keep_closest(h, b.prim[lane], best_t, hit);
         }
@@ -275,14 +280,14 @@ template <bool AnyHit>
 [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_simd4(
     const TriBlock4* blocks, std::uint32_t count, const Ray& ray,
     const TriangleTester<TriangleTest::watertight>& tester, const LeafRay4<TriangleTest::watertight>& r,
-    const Triangle* tris, float& best_t, Hit& hit) {
-    return leaf_watertight4<AnyHit>(blocks, count, ray, tester.w, r, tris, best_t, hit);
+    float& best_t, Hit& hit) {
+    return leaf_watertight4<AnyHit>(blocks, count, ray, tester.w, r, best_t, hit);
 }
 template <bool AnyHit>
 [[gnu::always_inline]] BOXWOOD_WIDE_TARGET inline bool leaf_simd4(
     const TriBlock4* blocks, std::uint32_t count, const Ray&,
     const TriangleTester<TriangleTest::moller_trumbore>&, const LeafRay4<TriangleTest::moller_trumbore>& r,
-    const Triangle*, float& best_t, Hit& hit) {
+    float& best_t, Hit& hit) {
     return leaf_moller4<AnyHit>(blocks, count, r, best_t, hit);
 }
 
@@ -293,9 +298,8 @@ struct SimdBlockLeaves {
     template <bool AnyHit, TriangleTest Test>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool leaf(const TriBlock4* blocks, std::uint32_t count,
                                                                       const Ray& ray, const TriangleTester<Test>& tester,
-                                                                      const auto& rd, const Triangle* tris,
-                                                                      float& best_t, Hit& hit) {
-        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, tris, best_t, hit);
+                                                                      const auto& rd, float& best_t, Hit& hit) {
+        return leaf_simd4<AnyHit>(blocks, count, ray, tester, rd.tri, best_t, hit);
     }
 };
 

@@ -116,12 +116,11 @@ struct WideKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool test_leaf(
         const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, const Ray& ray, const RayData& rd,
         const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
-        const Triangle* tris = bvh.triangles().data();
         if constexpr (NodeTest::block_leaves) {
-            return NodeTest::template leaf<AnyHit>(bvh.blocks() + ref, count, ray, tester, rd, tris, best_t, hit);
+            return NodeTest::template leaf<AnyHit>(bvh.blocks() + ref, count, ray, tester, rd, best_t, hit);
         } else {
-            return intersect_triangles<Test, AnyHit>(tris, bvh.prim_ids().data(), ref, count, ray, tester, best_t,
-                                                     hit);
+            return intersect_triangles<Test, AnyHit>(bvh.triangles().data(), bvh.prim_ids().data(), ref, count, ray,
+                                                     tester, best_t, hit);
         }
     }
 
