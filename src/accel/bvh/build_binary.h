@@ -1,7 +1,7 @@
 #pragma once
 /// \file build_binary.h
 /// The binary BVH build shared by Bvh and WideBvh: drop degenerate triangles, run the builder,
-/// flatten, reorder the triangles into leaf order.
+/// flatten, put the primitive ids (and, unless told not to, copies of the triangles) in leaf order.
 #include <functional>
 #include <span>
 #include <vector>

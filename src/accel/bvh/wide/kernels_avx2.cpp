@@ -142,6 +142,8 @@ WideBvh::KernelSet wide_kernels_avx2(int width, TriangleTest test) {
 #else  // not x86: never selected (simd_isa_supported() is false)
 #include "wide/wide_kernels.h"
 namespace boxwood::bvh {
-WideBvh::KernelSet wide_kernels_avx2(int width, TriangleTest test) { return wide_kernels_scalar(width, test); }
+// Null kernels: the scalar ones would read triangles(), which a tree with block leaves does not
+// keep; WideBvh's constructor checks that no kernel is null.
+WideBvh::KernelSet wide_kernels_avx2(int, TriangleTest) { return {}; }
 }  // namespace boxwood::bvh
 #endif

@@ -142,8 +142,7 @@ WideBvh::PacketKernelSet packet_kernels_avx512(int width, TriangleTest test) {
 #else  // not x86: never selected (simd_isa_supported() is false)
 #include "wide/wide_kernels.h"
 namespace boxwood::bvh {
-WideBvh::PacketKernelSet packet_kernels_avx512(int width, TriangleTest test) {
-    return packet_kernels_scalar(width, test);
-}
+// Null kernels, as in the single-ray stub: WideBvh's constructor checks them.
+WideBvh::PacketKernelSet packet_kernels_avx512(int, TriangleTest) { return {}; }
 }  // namespace boxwood::bvh
 #endif

@@ -24,7 +24,7 @@ template <int W>
     } else if (block_leaves) {
         // A 160-byte block starts 0 or 32 bytes into a line (the array is line-aligned): three
         // lines either way, which the three requests cover.
-        static_assert(sizeof(TriBlock4) == 160 && alignof(TriBlock4) <= 32);
+        static_assert(sizeof(TriBlock4) % 32 == 0 && sizeof(TriBlock4) + 32 <= 3 * 64);
         const char* p = reinterpret_cast<const char*>(bvh.blocks() + ref);
         for (std::size_t line = 0; line < sizeof(TriBlock4); line += 64) __builtin_prefetch(p + line);
     } else {
