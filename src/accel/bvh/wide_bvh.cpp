@@ -5,6 +5,7 @@
 #include <chrono>
 #include <limits>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
@@ -78,9 +79,14 @@ public:
         if (is_leaf(bin_[0])) {  // one leaf: a root with a single child
             const std::uint32_t count = bin_[0].count();
             out_.resize(1);
-            if (blocks_) blocks_->resize((count + 3) / 4);
+            if (blocks_) {
+                blocks_->resize((count + 3) / 4);
+                block_first_.resize(blocks_->size());
+                block_lanes_.resize(blocks_->size());
+            }
             init_node(0);
             set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0), count);
+            if (blocks_) write_blocks();
             return;
         }
         root_area_ = box_of(bin_[0]).surface_area();
@@ -94,8 +100,13 @@ public:
         BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
         out_.resize(total.nodes);
-        if (blocks_) blocks_->resize(total.blocks);
+        if (blocks_) {
+            blocks_->resize(total.blocks);
+            block_first_.resize(total.blocks);
+            block_lanes_.resize(total.blocks);
+        }
         place(0, 0, 0, 0);
+        if (blocks_) write_blocks();
     }
 
 private:
@@ -280,28 +291,41 @@ private:
     }
 
     /// The leaf of triangles [first, first + count) in leaf order: `first` itself, or (with
-    /// blocks) `first_block`, where its blocks are written here.
+    /// blocks) `first_block`, whose blocks write_blocks() fills once every leaf is placed.
     std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count, std::uint32_t first_block) {
         if (!blocks_) return first;
         std::uint32_t at = first_block;
-        for (std::uint32_t base = 0; base < count; base += 4) {
-            TriBlock4 b{};
-            for (int lane = 0; lane < 4; ++lane) {
-                const std::uint32_t i = base + std::uint32_t(lane);
-                if (i < count) {
-                    const Triangle& t = input_[prims_[first + i]];
-                    // Edge form: the same float subtractions as intersect_moller_trumbore's.
-                    const Vec3 v[3] = {t.p0, edges_ ? t.p1 - t.p0 : t.p1, edges_ ? t.p2 - t.p0 : t.p2};
-                    for (int k = 0; k < 3; ++k)
-                        for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = v[k][a];
-                    b.prim[lane] = prims_[first + i];
-                } else {
-                    b.prim[lane] = invalid_prim;
-                }
-            }
-            (*blocks_)[at++] = b;
+        for (std::uint32_t base = 0; base < count; base += 4, ++at) {
+            block_first_[at] = first + base;
+            block_lanes_[at] = std::uint8_t(std::min<std::uint32_t>(4, count - base));
         }
         return first_block;
+    }
+
+    /// Every block from its triangles, read from the input through the primitive ids: one flat
+    /// parallel pass, whose independent loads overlap (in place() each leaf's gathers waited on
+    /// the walk of the tree: dragon_res2 build 1.04x / 1.13x at one / two threads).
+    void write_blocks() {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks_->size(), 1024), [&](const auto& r) {
+            for (std::size_t at = r.begin(); at != r.end(); ++at) {
+                TriBlock4 b{};
+                const std::uint32_t first = block_first_[at];
+                for (std::uint32_t lane = 0; lane < 4; ++lane) {
+                    if (lane < block_lanes_[at]) {
+                        const std::uint32_t prim = prims_[first + lane];
+                        const Triangle& t = input_[prim];
+                        // Edge form: the same float subtractions as intersect_moller_trumbore's.
+                        const Vec3 v[3] = {t.p0, edges_ ? t.p1 - t.p0 : t.p1, edges_ ? t.p2 - t.p0 : t.p2};
+                        for (int k = 0; k < 3; ++k)
+                            for (int a = 0; a < 3; ++a) b.p[3 * k + a][lane] = v[k][a];
+                        b.prim[lane] = prim;
+                    } else {
+                        b.prim[lane] = invalid_prim;
+                    }
+                }
+                (*blocks_)[at] = b;
+            }
+        });
     }
 
     const BinaryNodes& bin_;
@@ -318,6 +342,8 @@ private:
     bvh::UninitVector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
     bvh::UninitVector<float> cost_;                    ///< cost(n, slots), W per binary node
     bvh::UninitVector<std::uint8_t> leaf_;             ///< as_leaf(n) per binary node
+    bvh::UninitVector<std::uint32_t> block_first_;     ///< per block: its first triangle in leaf order
+    bvh::UninitVector<std::uint8_t> block_lanes_;      ///< per block: its triangles (1..4)
     bvh::UninitVector<Sizes> sizes_;                   ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
 };
