@@ -40,8 +40,11 @@ static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
 struct alignas(16) TriBlock4 {
     float p[9][4];
     std::uint32_t prim[4];
+    /// Zero. Without it (160 bytes) the bunny's diffuse rays ran 1.5% more instructions
+    /// (callgrind) and 2% slower (performance.md, part 16); Embree's Triangle4 is 176 bytes too.
+    std::uint32_t pad[4];
 };
-static_assert(sizeof(TriBlock4) == 160);
+static_assert(sizeof(TriBlock4) == 176);
 
 class WideBvh final : public Accel {
 public:

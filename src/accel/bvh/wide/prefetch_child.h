@@ -22,11 +22,10 @@ template <int W>
         const char* p = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
         for (std::size_t line = 0; line < sizeof(WideNode<W>); line += 64) __builtin_prefetch(p + line);
     } else if (block_leaves) {
-        // A 160-byte block starts 0 or 32 bytes into a line (the array is line-aligned): three
-        // lines either way, which the three requests cover.
-        static_assert(sizeof(TriBlock4) % 32 == 0 && sizeof(TriBlock4) + 32 <= 3 * 64);
+        // A 176-byte block may straddle four lines: the last request is at its last byte.
         const char* p = reinterpret_cast<const char*>(bvh.blocks() + ref);
         for (std::size_t line = 0; line < sizeof(TriBlock4); line += 64) __builtin_prefetch(p + line);
+        __builtin_prefetch(p + sizeof(TriBlock4) - 1);
     } else {
         const char* p = reinterpret_cast<const char*>(bvh.triangles().data() + ref);
         const std::size_t bytes = sizeof(Triangle) * std::min<std::uint32_t>(count, 4);
