@@ -40,8 +40,8 @@ static_assert(sizeof(WideNode<4>) == 128 && sizeof(WideNode<8>) == 256);
 struct alignas(16) TriBlock4 {
     float p[9][4];
     std::uint32_t prim[4];
-    /// Zero. Without it (160 bytes) the bunny's diffuse rays ran 1.5% more instructions
-    /// (callgrind) and 2% slower (performance.md, part 16); Embree's Triangle4 is 176 bytes too.
+    /// Zero. Without it (160 bytes) the bunny's diffuse rays ran 1.4% more instructions (callgrind:
+    /// 40.16M against 39.61M) and at 0.979 against 1.006 of the rate before (performance.md, part 16).
     std::uint32_t pad[4];
 };
 static_assert(sizeof(TriBlock4) == 176);
