@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <string>
 #include <set>
 #include <tuple>
 
@@ -33,7 +34,9 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     // Same triangles in the same leaf order. Block leaves are the wide tree's only copy of the
     // triangles; the binary tree's leaf-order copy stands in for them here.
     ASSERT_EQ(wide.prim_ids(), binary.prim_ids());
-    if (!wide.prim_ids().empty()) EXPECT_EQ(wide.triangles().empty(), wide.block_leaves());
+    if (!wide.prim_ids().empty()) {
+        EXPECT_EQ(wide.triangles().empty(), wide.block_leaves());
+    }
     const LeafTriangles& tris = wide.block_leaves() ? binary.triangles() : wide.triangles();
     // Block leaves in depth-first slot order hold consecutive runs of the leaf order and of the
     // blocks (the collapse's emission order).
@@ -255,6 +258,26 @@ TEST(WideBvhVsBruteMollerTrumbore, AgreesOnEveryIsa) {
     }
 }
 
+/// Calls fn(options) for every wide-kernel configuration this CPU has: ISA x width x triangle test.
+void for_each_kernel_config(const std::function<void(const BuildOptions&)>& fn) {
+    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
+        if (!simd_isa_supported(isa)) continue;
+        for (int width : {4, 8}) {
+            for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
+                BuildOptions options;
+                options.width = width;
+                options.isa = isa;
+                options.triangle_test = test;
+                fn(options);
+            }
+        }
+    }
+}
+
+std::string config_label(const std::string& case_name, const BuildOptions& o) {
+    return case_name + " w" + std::to_string(o.width) + " " + to_string(o.isa) + " " + to_string(o.triangle_test);
+}
+
 /// WideBvh::intersect_from / occluded_from (the packet kernels' hand-over to single rays): from
 /// the root with an empty closest hit they are intersect / occluded exactly, and they fold a
 /// seeded closest hit as keep_closest() does: a tie at t keeps the lower primitive id. Starts at
@@ -265,49 +288,39 @@ TEST(WideBvhSubtreeWalk, FromTheRootIsTheKernelAndFoldsTiesToTheLowerId) {
         return std::memcmp(&a, &b, sizeof(Hit)) == 0;
     };
     int checked = 0, folded = 0;
-    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
-        if (!simd_isa_supported(isa)) continue;
-        for (int width : {4, 8}) {
-            for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
-                BuildOptions options;
-                options.width = width;
-                options.isa = isa;
-                options.triangle_test = test;
-                for (std::size_t ci = 0; ci < cases().size(); ++ci) {
-                    SCOPED_TRACE(cases()[ci].name + " w" + std::to_string(width) + " " + to_string(isa) + " " +
-                                 to_string(test));
-                    const auto accel = build_accel(cases()[ci].triangles, options);
-                    const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
-                    ASSERT_NE(wide, nullptr);
-                    if (wide->node_count() == 0) continue;
-                    for (const Ray& r : cases()[ci].rays) {
-                        if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
-                        const Hit h = wide->intersect(r);
-                        float best_t = r.tmax;
-                        Hit hit;
-                        wide->intersect_from(r, 0, best_t, hit);
-                        ASSERT_TRUE(same(hit, h));
-                        ASSERT_EQ(best_t, h.is_hit() ? h.t : r.tmax);
-                        ASSERT_EQ(wide->occluded_from(r, 0), wide->occluded(r));
-                        ++checked;
-                        if (!h.is_hit()) continue;
-                        // A seed at the same t with a higher id loses; one with id 0 stays (an
-                        // equal id does not replace it either).
-                        const Hit higher{h.t, h.prim + 1, 0.25f, 0.25f}, lowest{h.t, 0u, 0.25f, 0.25f};
-                        best_t = h.t;
-                        hit = higher;
-                        wide->intersect_from(r, 0, best_t, hit);
-                        ASSERT_TRUE(same(hit, h));
-                        best_t = h.t;
-                        hit = lowest;
-                        wide->intersect_from(r, 0, best_t, hit);
-                        ASSERT_TRUE(same(hit, lowest));
-                        ++folded;
-                    }
-                }
+    for_each_kernel_config([&](const BuildOptions& options) {
+        for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            SCOPED_TRACE(config_label(cases()[ci].name, options));
+            const auto accel = build_accel(cases()[ci].triangles, options);
+            const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+            ASSERT_NE(wide, nullptr);
+            if (wide->node_count() == 0) continue;
+            for (const Ray& r : cases()[ci].rays) {
+                if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
+                const Hit h = wide->intersect(r);
+                float best_t = r.tmax;
+                Hit hit;
+                wide->intersect_from(r, 0, best_t, hit);
+                ASSERT_TRUE(same(hit, h));
+                ASSERT_EQ(best_t, h.is_hit() ? h.t : r.tmax);
+                ASSERT_EQ(wide->occluded_from(r, 0), wide->occluded(r));
+                ++checked;
+                if (!h.is_hit()) continue;
+                // A seed at the same t with a higher id loses; one with id 0 stays (an
+                // equal id does not replace it either).
+                const Hit higher{h.t, h.prim + 1, 0.25f, 0.25f}, lowest{h.t, 0u, 0.25f, 0.25f};
+                best_t = h.t;
+                hit = higher;
+                wide->intersect_from(r, 0, best_t, hit);
+                ASSERT_TRUE(same(hit, h));
+                best_t = h.t;
+                hit = lowest;
+                wide->intersect_from(r, 0, best_t, hit);
+                ASSERT_TRUE(same(hit, lowest));
+                ++folded;
             }
         }
-    }
+    });
     EXPECT_GT(checked, 1000);
     EXPECT_GT(folded, 100);
 }
@@ -337,69 +350,63 @@ std::vector<std::uint32_t> subtree_prims(const WideBvh& wide, std::uint32_t star
 /// From an inner node other than the root the subtree walk sees that subtree's triangles and
 /// no others: its answers are brute force's over exactly those triangles, bit for bit (the
 /// triangles in primitive-id order, so brute force's lowest index is the lowest id). A walk
-/// that restarted at the root, or stopped short of the subtree's deeper leaves, fails it.
+/// that restarted at the root fails it.
 TEST(WideBvhSubtreeWalk, FromAnInnerNodeIsBruteForceOverItsSubtree) {
     int checked = 0, differ_from_root = 0;
-    for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::avx2, SimdIsa::avx512}) {
-        if (!simd_isa_supported(isa)) continue;
-        for (int width : {4, 8}) {
-            for (TriangleTest test : {TriangleTest::watertight, TriangleTest::moller_trumbore}) {
-                BuildOptions options;
-                options.width = width;
-                options.isa = isa;
-                options.triangle_test = test;
-                for (std::size_t ci = 0; ci < cases().size(); ++ci) {
-                    const test::AccelCase& c = cases()[ci];
-                    // Real scans (brute force over a subtree of tens of thousands of triangles
-                    // for every ray): the default width and ISA only, and not under sanitizers.
-                    if (c.real_scan && (test::sanitized_build || width != 8 || isa != resolve_simd_isa(SimdIsa::auto_)))
-                        continue;
-                    // As in WideBvhVsBruteMollerTrumbore: Moller-Trumbore is not watertight.
-                    if (test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only)) continue;
-                    SCOPED_TRACE(c.name + " w" + std::to_string(width) + " " + to_string(isa) + " " + to_string(test));
-                    const auto accel = build_accel(c.triangles, options);
-                    const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
-                    ASSERT_NE(wide, nullptr);
-                    // A few inner nodes past the root: the first, the middle and the last.
-                    if (wide->node_count() < 2) continue;
-                    const std::size_t n = wide->node_count();
-                    for (std::uint32_t start : {std::uint32_t(1), std::uint32_t(n / 2), std::uint32_t(n - 1)}) {
-                        const std::vector<std::uint32_t> prims =
-                            width == 4 ? subtree_prims<4>(*wide, start) : subtree_prims<8>(*wide, start);
-                        ASSERT_FALSE(prims.empty());
-                        std::vector<Triangle> subset;
-                        for (std::uint32_t p : prims) subset.push_back(c.triangles[p]);
-                        const BruteForce brute(subset, test);
-                        for (const Ray& r : c.rays) {
-                            if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
-                            const Hit want = brute.intersect(r);
-                            // Moller-Trumbore's rounding can put a hit where the exact ray passes
-                            // beside the triangle's box (teapot_in_stadium, |dir| ~ 6000: 2e-3
-                            // outside), which no culling walk sees; a closer hit hides it when
-                            // the whole tree answers. The watertight test is checked on every ray.
-                            if (test == TriangleTest::moller_trumbore && want.is_hit()) {
-                                const Vec3 p = r.org + r.dir * want.t;
-                                if (!subset[want.prim].bounds().contains(BBox{p, p})) continue;
-                            }
-                            float best_t = r.tmax;
-                            Hit got;
-                            wide->intersect_from(r, start, best_t, got);
-                            ASSERT_EQ(got.prim, want.is_hit() ? prims[want.prim] : want.prim);
-                            if (want.is_hit()) {
-                                ASSERT_EQ(got.t, want.t);
-                                ASSERT_EQ(got.u, want.u);
-                                ASSERT_EQ(got.v, want.v);
-                                ASSERT_EQ(best_t, want.t);
-                            }
-                            ASSERT_EQ(wide->occluded_from(r, start), brute.occluded(r));
-                            differ_from_root += got.prim != wide->intersect(r).prim;
-                            ++checked;
-                        }
+    for_each_kernel_config([&](const BuildOptions& options) {
+        const int width = options.width;
+        const TriangleTest test = options.triangle_test;
+        for (std::size_t ci = 0; ci < cases().size(); ++ci) {
+            const test::AccelCase& c = cases()[ci];
+            // Real scans (brute force over a subtree of tens of thousands of triangles
+            // for every ray): the default width and ISA only, and not under sanitizers.
+            if (c.real_scan &&
+                (test::sanitized_build || width != 8 || options.isa != resolve_simd_isa(SimdIsa::auto_)))
+                continue;
+            // As in WideBvhVsBruteMollerTrumbore: Moller-Trumbore is not watertight.
+            if (test == TriangleTest::moller_trumbore && (c.all_must_hit || c.watertight_only)) continue;
+            SCOPED_TRACE(config_label(c.name, options));
+            const auto accel = build_accel(c.triangles, options);
+            const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
+            ASSERT_NE(wide, nullptr);
+            // A few inner nodes past the root: the first, the middle and the last.
+            if (wide->node_count() < 2) continue;
+            const std::size_t n = wide->node_count();
+            for (std::uint32_t start : {std::uint32_t(1), std::uint32_t(n / 2), std::uint32_t(n - 1)}) {
+                const std::vector<std::uint32_t> prims =
+                    width == 4 ? subtree_prims<4>(*wide, start) : subtree_prims<8>(*wide, start);
+                ASSERT_FALSE(prims.empty());
+                std::vector<Triangle> subset;
+                for (std::uint32_t p : prims) subset.push_back(c.triangles[p]);
+                const BruteForce brute(subset, test);
+                for (const Ray& r : c.rays) {
+                    if (!is_valid_ray(r) || r.tmin < 0.0f) continue;  // the hand-over's domain
+                    const Hit want = brute.intersect(r);
+                    // Moller-Trumbore's rounding can put a hit where the exact ray passes
+                    // beside the triangle's box (teapot_in_stadium, |dir| ~ 6000: 2e-3
+                    // outside), which no culling walk sees; a closer hit hides it when
+                    // the whole tree answers. The watertight test is checked on every ray.
+                    if (test == TriangleTest::moller_trumbore && want.is_hit()) {
+                        const Vec3 p = r.org + r.dir * want.t;
+                        if (!subset[want.prim].bounds().contains(BBox{p, p})) continue;
                     }
+                    float best_t = r.tmax;
+                    Hit got;
+                    wide->intersect_from(r, start, best_t, got);
+                    ASSERT_EQ(got.prim, want.is_hit() ? prims[want.prim] : want.prim);
+                    if (want.is_hit()) {
+                        ASSERT_EQ(got.t, want.t);
+                        ASSERT_EQ(got.u, want.u);
+                        ASSERT_EQ(got.v, want.v);
+                        ASSERT_EQ(best_t, want.t);
+                    }
+                    ASSERT_EQ(wide->occluded_from(r, start), brute.occluded(r));
+                    differ_from_root += got.prim != wide->intersect(r).prim;
+                    ++checked;
                 }
             }
         }
-    }
+    });
     EXPECT_GT(checked, 1000);
     EXPECT_GT(differ_from_root, 100);  // the subtrees' answers are not the whole tree's
 }

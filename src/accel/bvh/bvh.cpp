@@ -161,15 +161,11 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     const std::span<const std::uint32_t> leaf_order = keep ? std::span<const std::uint32_t>(tree.prim_order)
                                                            : std::span<const std::uint32_t>(flat.leaf_order);
     out.prim_ids.resize(leaf_order.size());
-    if (leaf_triangles) {
-        out.triangles.resize(leaf_order.size());
-        parallel_each(leaf_order.size(), [&](std::size_t i) {
-            out.prim_ids[i] = kept[leaf_order[i]];
-            out.triangles[i] = triangles[out.prim_ids[i]];
-        });
-    } else {
-        parallel_each(leaf_order.size(), [&](std::size_t i) { out.prim_ids[i] = kept[leaf_order[i]]; });
-    }
+    if (leaf_triangles) out.triangles.resize(leaf_order.size());
+    parallel_each(leaf_order.size(), [&](std::size_t i) {
+        out.prim_ids[i] = kept[leaf_order[i]];
+        if (leaf_triangles) out.triangles[i] = triangles[out.prim_ids[i]];
+    });
     if (keep) {
         UninitVector<std::uint32_t>().swap(tree.prim_order);  // prim_ids now holds what the collapse needs
         out.tree = std::move(tree);

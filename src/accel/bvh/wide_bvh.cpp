@@ -79,11 +79,7 @@ public:
         if (is_leaf(bin_[0])) {  // one leaf: a root with a single child
             const std::uint32_t count = bin_[0].count();
             out_.resize(1);
-            if (blocks_) {
-                blocks_->resize((count + 3) / 4);
-                block_first_.resize(blocks_->size());
-                block_lanes_.resize(blocks_->size());
-            }
+            resize_blocks((count + 3) / 4);
             init_node(0);
             set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0), count);
             if (blocks_) write_blocks();
@@ -100,11 +96,7 @@ public:
         BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
         out_.resize(total.nodes);
-        if (blocks_) {
-            blocks_->resize(total.blocks);
-            block_first_.resize(total.blocks);
-            block_lanes_.resize(total.blocks);
-        }
+        resize_blocks(total.blocks);
         place(0, 0, 0, 0);
         if (blocks_) write_blocks();
     }
@@ -300,6 +292,14 @@ private:
             block_lanes_[at] = std::uint8_t(std::min<std::uint32_t>(4, count - base));
         }
         return first_block;
+    }
+
+    /// The leaf blocks and what leaf_ref() notes of each (nothing without blocks).
+    void resize_blocks(std::size_t n) {
+        if (!blocks_) return;
+        blocks_->resize(n);
+        block_first_.resize(n);
+        block_lanes_.resize(n);
     }
 
     /// Every block from its triangles, read from the input through the primitive ids: one flat
