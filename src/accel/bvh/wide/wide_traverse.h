@@ -124,24 +124,6 @@ struct WideKernels {
         }
     }
 
-    /// The visit order of a node's hit children: the child with the larger key goes first.
-    /// Closest hit: the nearer entry first (key = -t), so the closest hit culls the rest early.
-    /// Any hit: the child whose entry lies deepest inside [tmin, tmax] first (key = the distance
-    /// to the nearer end). A shadow or ambient-occlusion ray starts on a surface, and one cast
-    /// from a light ends just short of one; the boxes at the ends hold those surfaces, which
-    /// cannot occlude the ray. With tmax = inf this is farthest first. (Bunny, 1 thread, over
-    /// the nodes' child order: surface-to-light shadow rays 1.27x, light-to-surface 1.29x;
-    /// farthest first gave 1.29x and 0.95x, nearest first no gain.)
-    template <bool AnyHit>
-    [[gnu::always_inline]] static float visit_key(float t_entry, float tmin, float tmax) {
-        if constexpr (AnyHit) {
-            const float from_start = t_entry - tmin, to_end = tmax - t_entry;
-            return from_start < to_end ? from_start : to_end;
-        } else {
-            return -t_entry;
-        }
-    }
-
     /// One traversal of the tree (of the subtree of inner node `start`) with the node test's ray
     /// data `rd` (one half of the ray, see ray_box.h) over [box_tmin, best_t], updating the
     /// closest hit (best_t, hit). Octant >= 0:
@@ -177,24 +159,43 @@ struct WideKernels {
                 int first;
                 if ((mask & (mask - 1)) == 0) {
                     first = __builtin_ctz(mask);
+                } else if constexpr (AnyHit) {
+                    // Any hit: the hit children in reverse slot order, the last slot first, with
+                    // no sort (Embree's any-hit order too). Slots follow the binary tree, whose
+                    // left side is the lower one on the split axis, so this visits the upper side
+                    // of each split first. It was measured against the entry-distance orders
+                    // (deepest inside [tmin, tmax] first, farthest first, nearest first) on every
+                    // shared scene of 50k triangles or more and was the fastest on their
+                    // surface-to-light shadow rays (performance.md, part 17).
+                    for (unsigned m = mask;;) {
+                        const int i = __builtin_ctz(m);
+                        m &= m - 1;
+                        if (m == 0) {
+                            first = i;
+                            break;
+                        }
+                        stack[top++] = make_entry<AnyHit>(node.child[i], node.count[i], 0.0f);
+                        prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
+                    }
+                    BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                 } else if (__builtin_popcount(mask) == 2) {
-                    // The common case of two: push the one visited second (the later child on ties).
+                    // Closest hit, the common case of two: the nearer entry first, so the closest
+                    // hit culls the other early; push the other (the later child on ties).
                     int now = __builtin_ctz(mask), later = __builtin_ctz(mask & (mask - 1));
-                    if (visit_key<AnyHit>(t_entry[later], tmin, best_t) > visit_key<AnyHit>(t_entry[now], tmin, best_t))
-                        std::swap(now, later);
+                    if (t_entry[later] < t_entry[now]) std::swap(now, later);
                     stack[top++] = make_entry<AnyHit>(node.child[later], node.count[later], t_entry[later]);
                     prefetch_child<W>(bvh, node.child[later], node.count[later], NodeTest::block_leaves);
                     first = now;
                 } else {
-                    // Several children hit: sort them in visit order (stable on ties), push all
-                    // but the first (the last first, so the first pops next).
+                    // Several children hit: sort them nearest entry first (stable on ties), push
+                    // all but the first (the last first, so the first pops next).
                     int idx[W];
                     float tv[W];
                     int n = 0;
                     for (unsigned m = mask; m != 0; m &= m - 1) {
                         const int i = __builtin_ctz(m);
                         int k = n++;
-                        while (k > 0 && visit_key<AnyHit>(t_entry[i], tmin, best_t) > visit_key<AnyHit>(tv[k - 1], tmin, best_t)) {
+                        while (k > 0 && t_entry[i] < tv[k - 1]) {
                             tv[k] = tv[k - 1];
                             idx[k] = idx[k - 1];
                             --k;
