@@ -556,7 +556,10 @@ struct PacketKernels {
                 }
             } else if (cur.count == 0) {
                 // Inner node: the children some lane of cur.mask enters; descend into the
-                // nearest, push the others (nearest popped first).
+                // nearest, push the others (nearest popped first). Any hit: in reverse slot
+                // order instead, the last slot first, as the single-ray walk (wide_traverse.h;
+                // surface-to-light shadow packets 1.24-2.6x, light-to-surface 0.99-1.17x,
+                // performance.md part 17).
                 const WideNode<W>& node = nodes[cur.ref];
                 Entry hits[W];
                 int n = 0;
@@ -579,7 +582,8 @@ struct PacketKernels {
                             m &= lane_test(node, i, g).first;
                             if (m == 0) continue;
                         }
-                        insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, t_lo[i]});
+                        if constexpr (AnyHit) hits[n++] = Entry{node.child[i], node.count[i], m, t_lo[i]};
+                        else insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, t_lo[i]});
                     }
                 } else {
                     for (int i = 0; i < W; ++i) {
@@ -587,7 +591,8 @@ struct PacketKernels {
                         const auto [lanes, t0] = lane_test(node, i, g);
                         const std::uint32_t m = lanes & cur.mask;
                         if (m == 0) continue;
-                        insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)});
+                        if constexpr (AnyHit) hits[n++] = Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)};
+                        else insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)});
                     }
                 }
                 if (n > 0) {
