@@ -558,7 +558,7 @@ struct PacketKernels {
                 // Inner node: the children some lane of cur.mask enters; descend into the
                 // nearest, push the others (nearest popped first). Any hit: in reverse slot
                 // order instead, the last slot first, as the single-ray walk (wide_traverse.h;
-                // surface-to-light shadow packets 1.24-2.6x, light-to-surface 0.99-1.17x,
+                // surface-to-light shadow packets 1.03-2.61x, light-to-surface 0.99-1.17x,
                 // performance.md part 17).
                 const WideNode<W>& node = nodes[cur.ref];
                 Entry hits[W];

@@ -163,10 +163,12 @@ struct WideKernels {
                     // Any hit: the hit children in reverse slot order, the last slot first, with
                     // no sort (Embree's any-hit order too). Slots follow the binary tree, whose
                     // left side is the lower one on the split axis, so this visits the upper side
-                    // of each split first. It was measured against the entry-distance orders
-                    // (deepest inside [tmin, tmax] first, farthest first, nearest first) on every
-                    // shared scene of 50k triangles or more and was the fastest on their
-                    // surface-to-light shadow rays (performance.md, part 17).
+                    // of each split first. Against the old order (deepest entry inside
+                    // [tmin, tmax] first) it was faster on the surface-to-light shadow rays of
+                    // every shared scene of 50k triangles or more but the terrain (0.98x); of the
+                    // other orders tried on the diorama, the bunny and Sibenik (farthest, nearest,
+                    // largest or smallest box first), none was ahead on all three
+                    // (performance.md, part 17).
                     for (unsigned m = mask;;) {
                         const int i = __builtin_ctz(m);
                         m &= m - 1;
