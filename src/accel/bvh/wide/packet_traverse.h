@@ -237,8 +237,17 @@ struct PacketKernels {
         return {L::bits(L::le(t0, t1)), t0};
     }
 
-    /// Adds e to hits[0 .. n), kept sorted far to near (the nearest last, popped first).
-    [[gnu::always_inline]] static inline void insert_sorted(Entry* hits, int& n, const Entry& e) {
+    /// Adds e to hits[0 .. n), the node's hit children in the order they are pushed (the last
+    /// one is visited next, the others pop in reverse). Closest hit: kept sorted far to near, so
+    /// the nearest is visited first and the next nearest pops first. Any hit: in slot order, so
+    /// the last slot is visited first, as in the single-ray walk (wide_traverse.h; surface-to-
+    /// light shadow packets 1.03-2.61x, light-to-surface 0.99-1.17x, performance.md part 17).
+    template <bool AnyHit>
+    [[gnu::always_inline]] static inline void add_child(Entry* hits, int& n, const Entry& e) {
+        if constexpr (AnyHit) {
+            hits[n++] = e;
+            return;
+        }
         int k = n++;
         while (k > 0 && hits[k - 1].t_min < e.t_min) {
             hits[k] = hits[k - 1];
@@ -556,10 +565,8 @@ struct PacketKernels {
                 }
             } else if (cur.count == 0) {
                 // Inner node: the children some lane of cur.mask enters; descend into the
-                // nearest, push the others (nearest popped first). Any hit: in reverse slot
-                // order instead, the last slot first, as the single-ray walk (wide_traverse.h;
-                // surface-to-light shadow packets 1.03-2.61x, light-to-surface 0.99-1.17x,
-                // performance.md part 17).
+                // nearest, push the others (nearest popped first); any hit: the last slot
+                // first (add_child).
                 const WideNode<W>& node = nodes[cur.ref];
                 Entry hits[W];
                 int n = 0;
@@ -582,8 +589,7 @@ struct PacketKernels {
                             m &= lane_test(node, i, g).first;
                             if (m == 0) continue;
                         }
-                        if constexpr (AnyHit) hits[n++] = Entry{node.child[i], node.count[i], m, t_lo[i]};
-                        else insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, t_lo[i]});
+                        add_child<AnyHit>(hits, n, Entry{node.child[i], node.count[i], m, t_lo[i]});
                     }
                 } else {
                     for (int i = 0; i < W; ++i) {
@@ -591,8 +597,7 @@ struct PacketKernels {
                         const auto [lanes, t0] = lane_test(node, i, g);
                         const std::uint32_t m = lanes & cur.mask;
                         if (m == 0) continue;
-                        if constexpr (AnyHit) hits[n++] = Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)};
-                        else insert_sorted(hits, n, Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)});
+                        add_child<AnyHit>(hits, n, Entry{node.child[i], node.count[i], m, L::reduce_min(t0, m)});
                     }
                 }
                 if (n > 0) {

@@ -155,6 +155,12 @@ struct WideKernels {
             alignas(64) float t_entry[W];
             unsigned mask = NodeTest::template test<Octant>(node, rd, tmin, best_t, t_entry);
             std::uint32_t leaf_ref = 0, leaf_count = 0;
+            // Push child i (its entry t) and request its lines, so they arrive while the nearer
+            // subtree is walked.
+            auto push = [&](int i, float t) {
+                stack[top++] = make_entry<AnyHit>(node.child[i], node.count[i], t);
+                prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
+            };
             if (mask != 0) {
                 int first;
                 if ((mask & (mask - 1)) == 0) {
@@ -176,8 +182,7 @@ struct WideKernels {
                             first = i;
                             break;
                         }
-                        stack[top++] = make_entry<AnyHit>(node.child[i], node.count[i], 0.0f);
-                        prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
+                        push(i, 0.0f);  // any-hit entries carry no t
                     }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                 } else if (__builtin_popcount(mask) == 2) {
@@ -185,8 +190,7 @@ struct WideKernels {
                     // hit culls the other early; push the other (the later child on ties).
                     int now = __builtin_ctz(mask), later = __builtin_ctz(mask & (mask - 1));
                     if (t_entry[later] < t_entry[now]) std::swap(now, later);
-                    stack[top++] = make_entry<AnyHit>(node.child[later], node.count[later], t_entry[later]);
-                    prefetch_child<W>(bvh, node.child[later], node.count[later], NodeTest::block_leaves);
+                    push(later, t_entry[later]);
                     first = now;
                 } else {
                     // Several children hit: sort them nearest entry first (stable on ties), push
@@ -206,9 +210,7 @@ struct WideKernels {
                         idx[k] = i;
                     }
                     for (int k = n - 1; k > 0; --k) {
-                        const int i = idx[k];
-                        stack[top++] = make_entry<AnyHit>(node.child[i], node.count[i], tv[k]);
-                        prefetch_child<W>(bvh, node.child[i], node.count[i], NodeTest::block_leaves);
+                        push(idx[k], tv[k]);
                     }
                     BOXWOOD_DCHECK(top <= int(sizeof stack / sizeof stack[0]));
                     first = idx[0];
