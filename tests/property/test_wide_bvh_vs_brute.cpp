@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <string>
 #include <set>
 #include <tuple>
@@ -38,9 +39,12 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         EXPECT_EQ(wide.triangles().empty(), wide.block_leaves());
     }
     const LeafTriangles& tris = wide.block_leaves() ? binary.triangles() : wide.triangles();
-    // Block leaves in depth-first slot order hold consecutive runs of the leaf order and of the
-    // blocks (the collapse's emission order).
-    std::uint32_t next_first = 0, next_block = 0;
+    // Leaves in depth-first slot order hold consecutive runs of the leaf order; a node's leaves'
+    // blocks follow it (WideBvh::node()).
+    std::uint32_t next_first = 0;
+    constexpr std::uint32_t node_units = sizeof(WideNode<W>) / WideBvh::unit_bytes,
+                            block_units = sizeof(TriBlock4) / WideBvh::unit_bytes;
+    const std::uint64_t units = wide.storage_bytes() / WideBvh::unit_bytes;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> bin_leaves, wide_leaves;
     for (std::size_t i = 0; i < binary.nodes().size(); ++i) {
         const BvhNode& n = binary.nodes()[i];
@@ -55,24 +59,25 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         return;
     }
     ASSERT_GT(wide.node_count(), 0u);
-    const WideNode<W>* nodes = wide.nodes<W>();
-    std::uint64_t inner = 0, leaves = 0, depth_max = 0;
-    std::vector<int> seen(wide.node_count(), 0);
+    auto nodes = [&](std::uint32_t ref) -> const WideNode<W>& { return wide.node<W>(ref); };
+    std::uint64_t inner = 0, leaves = 0, depth_max = 0, blocks_seen = 0;
+    std::map<std::uint32_t, int> seen;
     // SAH cost recounted (DESIGN.md s.3): 1 for the root, each child's area relative to the
     // root's (the union of its children) times its triangles (leaf) or 1 (node).
     BBox root_box;
     for (int i = 0; i < W; ++i)
-        if (!nodes[0].is_empty(i)) root_box.extend(child_box(nodes[0], i));
+        if (!nodes(0).is_empty(i)) root_box.extend(child_box(nodes(0), i));
     const double root_area = root_box.surface_area();
     auto rel = [&](const BBox& b) { return root_area > 0.0 ? b.surface_area() / root_area : 1.0; };
     double sah = 1.0;
     // (node, depth)
     std::function<void(std::uint32_t, std::uint64_t)> visit = [&](std::uint32_t ni, std::uint64_t depth) {
-        ASSERT_LT(ni, wide.node_count());
+        ASSERT_LE(std::uint64_t(ni) + node_units, units);
         seen[ni]++;
         inner++;
         depth_max = std::max(depth_max, depth);
-        const WideNode<W>& n = nodes[ni];
+        const WideNode<W>& n = nodes(ni);
+        std::uint32_t next_block = ni + node_units;
         int used = 0;
         bool empty_seen = false;
         for (int i = 0; i < W; ++i) {
@@ -91,12 +96,13 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                 std::uint32_t first = n.child[i];
                 if (wide.block_leaves()) {  // the leaf's blocks hold its triangles in order, then padding
                     const std::uint32_t nblocks = (n.count[i] + 3) / 4;
-                    ASSERT_LE(std::uint64_t(n.child[i]) + nblocks, wide.block_count());
-                    const TriBlock4* blocks = wide.blocks() + n.child[i];
+                    ASSERT_LE(std::uint64_t(n.child[i]) + nblocks * block_units, units);
+                    const TriBlock4* blocks = wide.leaf_blocks(n.child[i]);
                     EXPECT_EQ(n.child[i], next_block);
                     first = next_first;
                     next_first += n.count[i];
-                    next_block += nblocks;
+                    next_block += nblocks * block_units;
+                    blocks_seen += nblocks;
                     for (std::uint32_t k = 0; k < nblocks * 4; ++k) {
                         const TriBlock4& b = blocks[k / 4];
                         const int lane = int(k % 4);
@@ -125,8 +131,8 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
                     else EXPECT_TRUE(box.contains(tb));
                 }
             } else {
-                ASSERT_LT(n.child[i], wide.node_count());
-                const WideNode<W>& c = nodes[n.child[i]];
+                ASSERT_LE(std::uint64_t(n.child[i]) + node_units, units);
+                const WideNode<W>& c = nodes(n.child[i]);
                 for (int j = 0; j < W; ++j) {
                     if (!c.is_empty(j)) {
                         EXPECT_TRUE(box.contains(child_box(c, j)));
@@ -140,7 +146,9 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
         }
     };
     visit(0, 0);
-    for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "node " << i;
+    EXPECT_EQ(seen.size(), wide.node_count());
+    for (const auto& [ref, times] : seen) EXPECT_EQ(times, 1) << "node " << ref;
+    EXPECT_EQ(blocks_seen, wide.block_count());
     // Every wide leaf is one binary leaf, or a run of consecutive binary leaves (a whole binary
     // subtree) of at most 8 triangles; together they cover every triangle once.
     std::sort(bin_leaves.begin(), bin_leaves.end());
@@ -163,8 +171,11 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     EXPECT_NEAR(st.sah_cost, sah, 1e-9 * sah);
     EXPECT_EQ(st.width, W);
     EXPECT_EQ(wide.block_leaves(), wide.isa() != SimdIsa::scalar);
-    EXPECT_EQ(st.bytes, wide.node_count() * sizeof(WideNode<W>) + wide.triangles().size() * sizeof(Triangle) +
-                            wide.prim_ids().size() * 4 + wide.block_count() * sizeof(TriBlock4));
+    EXPECT_EQ(st.bytes, wide.storage_bytes() + wide.triangles().size() * sizeof(Triangle) + wide.prim_ids().size() * 4);
+    // The nodes and blocks, and less than a line of padding after each node's blocks.
+    const std::size_t packed = wide.node_count() * sizeof(WideNode<W>) + wide.block_count() * sizeof(TriBlock4);
+    EXPECT_GE(wide.storage_bytes(), packed);
+    EXPECT_LT(wide.storage_bytes(), packed + wide.node_count() * 64);
     // Fewer inner nodes than the binary tree (a wide node replaces up to W - 1 binary ones).
     EXPECT_LE(inner, std::max<std::uint64_t>(1, binary.stats().nodes - binary.stats().leaves));
     // A root leaf gets a wide root above it (one node more); otherwise the wide tree's SAH
@@ -325,19 +336,19 @@ TEST(WideBvhSubtreeWalk, FromTheRootIsTheKernelAndFoldsTiesToTheLowerId) {
     EXPECT_GT(folded, 100);
 }
 
-/// The primitive ids of every leaf in the subtree of inner node `start`, ascending.
+/// The primitive ids of every leaf in the subtree of the inner node at `start`, ascending.
 template <int W>
 std::vector<std::uint32_t> subtree_prims(const WideBvh& wide, std::uint32_t start) {
     std::vector<std::uint32_t> prims, stack{start};
     while (!stack.empty()) {
-        const WideNode<W>& n = wide.nodes<W>()[stack.back()];
+        const WideNode<W>& n = wide.node<W>(stack.back());
         stack.pop_back();
         for (int i = 0; i < W; ++i) {
             if (n.is_empty(i)) continue;
             if (!n.is_leaf(i)) {
                 stack.push_back(n.child[i]);
             } else if (wide.block_leaves()) {
-                for (std::uint32_t k = 0; k < n.count[i]; ++k) prims.push_back(wide.blocks()[n.child[i] + k / 4].prim[k % 4]);
+                for (std::uint32_t k = 0; k < n.count[i]; ++k) prims.push_back(wide.leaf_blocks(n.child[i])[k / 4].prim[k % 4]);
             } else {
                 for (std::uint32_t k = 0; k < n.count[i]; ++k) prims.push_back(wide.prim_ids()[n.child[i] + k]);
             }
@@ -345,6 +356,20 @@ std::vector<std::uint32_t> subtree_prims(const WideBvh& wide, std::uint32_t star
     }
     std::sort(prims.begin(), prims.end());
     return prims;
+}
+
+/// The references of every inner node, depth first (the root first).
+template <int W>
+std::vector<std::uint32_t> inner_refs(const WideBvh& wide) {
+    std::vector<std::uint32_t> refs, stack{0};
+    while (!stack.empty()) {
+        const WideNode<W>& n = wide.node<W>(stack.back());
+        refs.push_back(stack.back());
+        stack.pop_back();
+        for (int i = W - 1; i >= 0; --i)
+            if (!n.is_empty(i) && !n.is_leaf(i)) stack.push_back(n.child[i]);
+    }
+    return refs;
 }
 
 /// From an inner node other than the root the subtree walk sees that subtree's triangles and
@@ -369,10 +394,12 @@ TEST(WideBvhSubtreeWalk, FromAnInnerNodeIsBruteForceOverItsSubtree) {
             const auto accel = build_accel(c.triangles, options);
             const auto* wide = dynamic_cast<const WideBvh*>(accel.get());
             ASSERT_NE(wide, nullptr);
-            // A few inner nodes past the root: the first, the middle and the last.
+            // A few inner nodes past the root: the first, the middle and the last in depth-first order.
             if (wide->node_count() < 2) continue;
-            const std::size_t n = wide->node_count();
-            for (std::uint32_t start : {std::uint32_t(1), std::uint32_t(n / 2), std::uint32_t(n - 1)}) {
+            const std::vector<std::uint32_t> refs = width == 4 ? inner_refs<4>(*wide) : inner_refs<8>(*wide);
+            ASSERT_EQ(refs.size(), wide->node_count());
+            const std::size_t n = refs.size();
+            for (std::uint32_t start : {refs[1], refs[n / 2], refs[n - 1]}) {
                 const std::vector<std::uint32_t> prims =
                     width == 4 ? subtree_prims<4>(*wide, start) : subtree_prims<8>(*wide, start);
                 ASSERT_FALSE(prims.empty());

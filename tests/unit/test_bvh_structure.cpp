@@ -117,9 +117,9 @@ TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
             wide_one.width = wide_many.width = 8;
             const WideBvh wa(tris, wide_one), wb(tris, wide_many);
             ASSERT_EQ(wa.node_count(), wb.node_count());
-            EXPECT_EQ(0, std::memcmp(wa.nodes<8>(), wb.nodes<8>(), wa.node_count() * sizeof(WideNode<8>)));
             ASSERT_EQ(wa.block_count(), wb.block_count());
-            EXPECT_EQ(0, std::memcmp(wa.blocks(), wb.blocks(), wa.block_count() * sizeof(TriBlock4)));
+            ASSERT_EQ(wa.storage_bytes(), wb.storage_bytes());
+            EXPECT_EQ(0, std::memcmp(wa.storage(), wb.storage(), wa.storage_bytes()));  // padding included
             // The statistics too (summed over subtrees in a fixed order, not a thread's).
             EXPECT_EQ(wa.stats().sah_cost, wb.stats().sah_cost);
             EXPECT_EQ(wa.stats().nodes, wb.stats().nodes);
@@ -129,30 +129,52 @@ TEST(BvhStructure, BuildIsDeterministicAcrossThreadCounts) {
 }
 
 /// The wide collapse places nodes and leaves by precomputed offsets, in parallel: the result
-/// must be the depth-first preorder a one-by-one emission gives. Each node's first inner child
-/// follows it, every later inner child follows the previous child's whole subtree, and leaves
-/// take their blocks (SIMD ISAs) or triangles (scalar) in that same preorder, with no gap.
+/// must be the depth-first layout a one-by-one emission gives (WideBvh::node()). Each node is
+/// followed by its leaves' blocks in slot order (SIMD ISAs), then from the next 64-byte line by
+/// its inner children, each after the previous one's whole subtree, with no gap but the zeros
+/// before a line's end; the scalar ISA's leaves take their triangles in depth-first slot order.
 template <int W>
 void expect_depth_first(const WideBvh& bvh) {
-    const WideNode<W>* nodes = bvh.nodes<W>();
-    const bool blocks = bvh.block_count() > 0;
-    std::uint32_t next_node = 0, next_leaf = 0;
-    std::function<void(std::uint32_t)> walk = [&](std::uint32_t n) {
-        ASSERT_EQ(n, next_node) << "node out of preorder";
-        ++next_node;
+    constexpr std::uint32_t unit = WideBvh::unit_bytes, node_units = sizeof(WideNode<W>) / unit,
+                            block_units = sizeof(TriBlock4) / unit, line_units = 64 / unit;
+    const bool blocks = bvh.block_leaves();
+    std::uint32_t next_unit = 0, nodes = 0, block_count = 0, next_triangle = 0;
+    auto expect_zeros_to_line = [&] {
+        for (; next_unit % line_units != 0; ++next_unit)
+            for (std::uint32_t b = 0; b < unit; ++b) ASSERT_EQ(bvh.storage()[next_unit * unit + b], 0) << "padding";
+    };
+    std::function<void(std::uint32_t)> walk = [&](std::uint32_t ref) {
+        ASSERT_EQ(ref, next_unit) << "node out of place";
+        ASSERT_EQ(ref % line_units, 0u) << "node off a line";
+        const WideNode<W>& n = bvh.node<W>(ref);
+        ++nodes;
+        next_unit += node_units;
         for (int i = 0; i < W; ++i) {
-            if (nodes[n].is_empty(i)) continue;
-            if (nodes[n].is_leaf(i)) {
-                ASSERT_EQ(nodes[n].child[i], next_leaf) << "leaf out of preorder";
-                next_leaf += blocks ? (nodes[n].count[i] + 3) / 4 : nodes[n].count[i];
+            if (!n.is_leaf(i)) continue;
+            if (blocks) {
+                ASSERT_EQ(n.child[i], next_unit) << "blocks out of place";
+                next_unit += (n.count[i] + 3) / 4 * block_units;
+                block_count += (n.count[i] + 3) / 4;
+            }
+        }
+        expect_zeros_to_line();
+        for (int i = 0; i < W; ++i) {
+            if (n.is_empty(i)) continue;
+            if (n.is_leaf(i)) {
+                if (!blocks) {
+                    ASSERT_EQ(n.child[i], next_triangle) << "leaf out of preorder";
+                }
+                next_triangle += n.count[i];
             } else {
-                walk(nodes[n].child[i]);
+                walk(n.child[i]);
             }
         }
     };
     walk(0);
-    EXPECT_EQ(next_node, bvh.node_count());
-    EXPECT_EQ(next_leaf, blocks ? bvh.block_count() : bvh.triangles().size());
+    EXPECT_EQ(nodes, bvh.node_count());
+    EXPECT_EQ(block_count, bvh.block_count());
+    EXPECT_EQ(std::size_t(next_unit) * unit, bvh.storage_bytes());
+    EXPECT_EQ(next_triangle, bvh.prim_ids().size());
 }
 
 TEST(BvhStructure, WideCollapseIsDepthFirstAtEveryThreadCount) {

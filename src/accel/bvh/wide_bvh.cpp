@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <cstring>
 #include <limits>
 
 #include <tbb/blocked_range.h>
@@ -40,19 +41,38 @@ struct CollapseCosts {
     std::uint32_t max_leaf = 8;
 };
 
-/// W-wide nodes laid over a vector of 64-byte lines (WideBvh's node storage), so the collapse
-/// writes them where the traversal reads them: no copy after it.
+/// W-wide nodes and leaf blocks laid over a vector of 64-byte lines (WideBvh's storage) and
+/// addressed in 16-byte units (WideBvh::node()), so the collapse writes them where the traversal
+/// reads them: no copy after it.
 template <int W, class Lines>
-class NodeLines {
+class UnitArena {
 public:
-    static_assert(sizeof(WideNode<W>) % sizeof(typename Lines::value_type) == 0);
-    static constexpr std::size_t lines_per_node = sizeof(WideNode<W>) / sizeof(typename Lines::value_type);
-    explicit NodeLines(Lines& lines) : lines_(lines) {}
-    void resize(std::size_t n) { lines_.resize(n * lines_per_node); }
-    std::size_t size() const { return lines_.size() / lines_per_node; }
-    WideNode<W>& operator[](std::size_t i) { return reinterpret_cast<WideNode<W>*>(lines_.data())[i]; }
+    static constexpr std::uint32_t unit = std::uint32_t(WideBvh::unit_bytes);
+    static constexpr std::uint32_t node_units = sizeof(WideNode<W>) / unit;
+    static constexpr std::uint32_t block_units = sizeof(TriBlock4) / unit;
+    static constexpr std::uint32_t line_units = sizeof(typename Lines::value_type) / unit;
+    static_assert(sizeof(WideNode<W>) % unit == 0 && sizeof(TriBlock4) % unit == 0 && line_units == 64 / unit);
+    /// `units` rounded up to a whole line: where a node may start.
+    static std::uint64_t to_line(std::uint64_t units) { return (units + line_units - 1) / line_units * line_units; }
+
+    explicit UnitArena(Lines& lines) : lines_(lines) {}
+    /// Storage for `units` units (a whole number of lines), not zeroed: the collapse writes
+    /// every unit (pad() the ones before a line's end).
+    void resize(std::uint64_t units) {
+        BOXWOOD_CHECK(units % line_units == 0);
+        lines_.resize(units / line_units);
+    }
+    WideNode<W>& node(std::uint32_t ref) { return *reinterpret_cast<WideNode<W>*>(at(ref)); }
+    TriBlock4& block(std::uint32_t ref) { return *reinterpret_cast<TriBlock4*>(at(ref)); }
+    /// Zeros from unit `from` to the next line's start; returns that start.
+    std::uint64_t pad(std::uint64_t from) {
+        const std::uint64_t to = to_line(from);
+        std::memset(at(std::uint32_t(from)), 0, std::size_t(to - from) * unit);
+        return to;
+    }
 
 private:
+    unsigned char* at(std::uint32_t ref) { return reinterpret_cast<unsigned char*>(lines_.data()) + std::size_t(ref) * unit; }
     Lines& lines_;
 };
 
@@ -63,25 +83,27 @@ private:
 /// (any subtree of up to max_leaf triangles, which are consecutive in leaf order) or a wide
 /// node. The greedy alternative (open the largest-area child until W) fills nodes worse and
 /// never merges small subtrees into one leaf. Child order within a node follows the binary
-/// tree's order; nodes are emitted depth-first, parents before children.
+/// tree's order; nodes are emitted depth-first, parents before children, each followed by its
+/// leaves' blocks (WideBvh::node()).
 template <int W, class Out, class BinaryNodes>
 class Collapser {
 public:
-    /// With `blocks`, leaves reference TriBlock4s made from the input triangles `input` through
+    /// With `blocks`, leaves are TriBlock4s made from the input triangles `input` through
     /// `prims` (the primitive ids in leaf order), in edge form with `edges` (TriBlock4).
-    Collapser(const BinaryNodes& bin, Out& out,
-              std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks, bool edges,
-              std::span<const Triangle> input, const LeafPrimIds& prims, const CollapseCosts& costs)
+    Collapser(const BinaryNodes& bin, Out& out, bool blocks, bool edges, std::span<const Triangle> input,
+              const LeafPrimIds& prims, const CollapseCosts& costs)
         : bin_(bin), out_(out), blocks_(blocks), edges_(edges), input_(input), prims_(prims), costs_(costs) {}
 
     void run() {
         if (bin_.empty()) return;
         if (is_leaf(bin_[0])) {  // one leaf: a root with a single child
-            const std::uint32_t count = bin_[0].count();
-            out_.resize(1);
-            resize_blocks((count + 3) / 4);
+            const std::uint32_t count = bin_[0].count(), blocks = blocks_ ? (count + 3) / 4 : 0;
+            out_.resize(Out::to_line(Out::node_units + std::uint64_t(blocks) * Out::block_units));
+            node_count_ = 1;
+            resize_blocks(blocks);
             init_node(0);
-            set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0), count);
+            set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0, Out::node_units), count);
+            out_.pad(Out::node_units + std::uint64_t(blocks) * Out::block_units);
             if (blocks_) write_blocks();
             return;
         }
@@ -95,11 +117,18 @@ public:
         compute_costs(0, 0);
         BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
-        out_.resize(total.nodes);
+        // References are 32-bit unit indices: 64 GiB of nodes and blocks.
+        if (total.units > std::numeric_limits<std::uint32_t>::max())
+            throw InvalidArgument("the wide BVH of " + std::to_string(prims_.size()) +
+                                  " triangles would need over 64 GiB of nodes and blocks");
+        out_.resize(total.units);
+        node_count_ = total.nodes;
         resize_blocks(total.blocks);
         place(0, 0, 0, 0);
         if (blocks_) write_blocks();
     }
+    std::size_t node_count() const { return node_count_; }
+    std::size_t block_count() const { return block_first_.size(); }
 
 private:
     static constexpr float no_cost = std::numeric_limits<float>::infinity();
@@ -192,8 +221,8 @@ private:
         gather(bin_[n].index + 1, slots - left_slots, kids, count);
     }
 
-    void init_node(std::uint32_t index) {
-        WideNode<W>& n = out_[index];
+    void init_node(std::uint32_t ref) {
+        WideNode<W>& n = out_.node(ref);
         for (int i = 0; i < W; ++i) {
             for (int k = 0; k < 3; ++k) n.bounds[k][i] = infinity;
             for (int k = 3; k < 6; ++k) n.bounds[k][i] = -infinity;
@@ -204,7 +233,7 @@ private:
 
     void set_child(std::uint32_t node, int slot, std::uint32_t bin_index, std::uint32_t child, std::uint32_t count) {
         const auto& b = bin_[bin_index];
-        WideNode<W>& n = out_[node];
+        WideNode<W>& n = out_.node(node);
         for (int a = 0; a < 3; ++a) {
             n.bounds[a][slot] = b.lo[a];
             n.bounds[a + 3][slot] = b.hi[a];
@@ -227,53 +256,66 @@ private:
         return depth < parallel_depth && count_[inner] >= parallel_triangles;
     }
 
-    /// Wide nodes and blocks of the wide subtree rooted at binary inner node `inner` (itself
-    /// included), stored in sizes_ for place().
+    /// The wide subtree rooted at binary inner node `inner` (itself included): its nodes and
+    /// blocks, and the units they take with their padding (a whole number of lines). Its blocks
+    /// and units are stored in sizes_ for place(), as 32 bits (they are at most the root's,
+    /// which run() checks).
     struct Sizes {
-        std::uint32_t nodes, blocks;  // no initialisers: sizes_ is sized without a zeroing pass
+        std::uint64_t nodes, blocks, units;
+    };
+    struct Placed {
+        std::uint32_t blocks, units;  // no initialisers: sizes_ is sized without a zeroing pass
     };
     Sizes count_sizes(std::uint32_t inner, int depth) {
         std::uint32_t kids[W];
+        Sizes below[W];
         const int n = kids_of(inner, kids);
         auto count_kid = [&](int k) {
-            if (!as_leaf(kids[k])) count_sizes(kids[k], depth + 1);
+            if (!as_leaf(kids[k])) below[k] = count_sizes(kids[k], depth + 1);
         };
         if (in_parallel(inner, depth)) tbb::parallel_for(0, n, count_kid);
         else for (int k = 0; k < n; ++k) count_kid(k);
-        Sizes s{1, 0};
+        Sizes s{1, 0, 0};
+        for (int k = 0; k < n; ++k)
+            if (as_leaf(kids[k])) s.blocks += leaf_blocks(kids[k]);
+        s.units = Out::to_line(Out::node_units + s.blocks * Out::block_units);
         for (int k = 0; k < n; ++k) {
-            if (as_leaf(kids[k])) {
-                s.blocks += leaf_blocks(kids[k]);
-            } else {
-                s.nodes += sizes_[kids[k]].nodes;
-                s.blocks += sizes_[kids[k]].blocks;
-            }
+            if (as_leaf(kids[k])) continue;
+            s.nodes += below[k].nodes;
+            s.blocks += below[k].blocks;
+            s.units += below[k].units;
         }
-        sizes_[inner] = s;
+        sizes_[inner] = {std::uint32_t(s.blocks), std::uint32_t(s.units)};
         return s;
     }
 
-    /// Writes the wide node standing for binary inner node `inner` at out_[node], its
-    /// descendants after it and its leaves' blocks from blocks_[block] on: the depth-first
-    /// order (parents before children, children in binary-tree order, a child's subtree before
-    /// its next sibling) a one-by-one emission gives, with offsets from sizes_.
-    void place(std::uint32_t inner, std::uint32_t node, std::uint32_t block, int depth) {
-        init_node(node);
+    /// Writes the wide node standing for binary inner node `inner` at unit `at`, its leaves'
+    /// blocks right after it (blocks number `block` on, in slot order), then from the next line
+    /// its inner children's subtrees: the depth-first order (parents before children, children
+    /// in binary-tree order, a child's subtree before its next sibling) a one-by-one emission
+    /// gives, with offsets from sizes_.
+    void place(std::uint32_t inner, std::uint32_t at, std::uint32_t block, int depth) {
+        init_node(at);
         std::uint32_t kids[W], node_at[W], block_at[W];
         const int n = kids_of(inner, kids);
-        std::uint32_t next_node = node + 1, next_block = block;
+        std::uint32_t next_block = block;
+        std::uint64_t next_unit = at + Out::node_units;
         for (int k = 0; k < n; ++k) {
             const std::uint32_t b = kids[k];
-            node_at[k] = next_node;
+            if (!as_leaf(b)) continue;
+            set_child(at, k, b, leaf_ref(first_[b], count_[b], next_block, std::uint32_t(next_unit)), count_[b]);
+            next_block += leaf_blocks(b);
+            next_unit += std::uint64_t(leaf_blocks(b)) * Out::block_units;
+        }
+        next_unit = out_.pad(next_unit);
+        for (int k = 0; k < n; ++k) {
+            const std::uint32_t b = kids[k];
+            if (as_leaf(b)) continue;
+            node_at[k] = std::uint32_t(next_unit);
             block_at[k] = next_block;
-            if (as_leaf(b)) {
-                next_block += leaf_blocks(b);
-                set_child(node, k, b, leaf_ref(first_[b], count_[b], block_at[k]), count_[b]);
-            } else {
-                next_node += sizes_[b].nodes;
-                next_block += sizes_[b].blocks;
-                set_child(node, k, b, node_at[k], 0);
-            }
+            next_unit += sizes_[b].units;
+            next_block += sizes_[b].blocks;
+            set_child(at, k, b, node_at[k], 0);
         }
         auto place_kid = [&](int k) {
             if (!as_leaf(kids[k])) place(kids[k], node_at[k], block_at[k], depth + 1);
@@ -283,30 +325,33 @@ private:
     }
 
     /// The leaf of triangles [first, first + count) in leaf order: `first` itself, or (with
-    /// blocks) `first_block`, whose blocks write_blocks() fills once every leaf is placed.
-    std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count, std::uint32_t first_block) {
+    /// blocks) `first_unit`, the reference of its first block (number `first_block`), whose
+    /// blocks write_blocks() fills once every leaf is placed.
+    std::uint32_t leaf_ref(std::uint32_t first, std::uint32_t count, std::uint32_t first_block,
+                           std::uint32_t first_unit) {
         if (!blocks_) return first;
-        std::uint32_t at = first_block;
-        for (std::uint32_t base = 0; base < count; base += 4, ++at) {
+        std::uint32_t at = first_block, unit = first_unit;
+        for (std::uint32_t base = 0; base < count; base += 4, ++at, unit += Out::block_units) {
             block_first_[at] = first + base;
             block_lanes_[at] = std::uint8_t(std::min<std::uint32_t>(4, count - base));
+            block_unit_[at] = unit;
         }
-        return first_block;
+        return first_unit;
     }
 
-    /// The leaf blocks and what leaf_ref() notes of each (nothing without blocks).
+    /// What leaf_ref() notes of each block (nothing without blocks).
     void resize_blocks(std::size_t n) {
         if (!blocks_) return;
-        blocks_->resize(n);
         block_first_.resize(n);
         block_lanes_.resize(n);
+        block_unit_.resize(n);
     }
 
     /// Every block from its triangles, read from the input through the primitive ids: one flat
     /// parallel pass, whose independent loads overlap (in place() each leaf's gathers waited on
     /// the walk of the tree: dragon_res2 build 1.04x / 1.13x at one / two threads).
     void write_blocks() {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks_->size(), 1024), [&](const auto& r) {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, block_first_.size(), 1024), [&](const auto& r) {
             for (std::size_t at = r.begin(); at != r.end(); ++at) {
                 TriBlock4 b{};
                 const std::uint32_t first = block_first_[at];
@@ -323,14 +368,14 @@ private:
                         b.prim[lane] = invalid_prim;
                     }
                 }
-                (*blocks_)[at] = b;
+                out_.block(block_unit_[at]) = b;
             }
         });
     }
 
     const BinaryNodes& bin_;
-    Out& out_;  ///< every node written by place() (NodeLines)
-    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>>* blocks_;
+    Out& out_;  ///< every node written by place(), every block by write_blocks() (UnitArena)
+    bool blocks_;
     bool edges_;
     std::span<const Triangle> input_;  ///< the triangles as given (primitive-id order)
     const LeafPrimIds& prims_;
@@ -344,8 +389,10 @@ private:
     bvh::UninitVector<std::uint8_t> leaf_;             ///< as_leaf(n) per binary node
     bvh::UninitVector<std::uint32_t> block_first_;     ///< per block: its first triangle in leaf order
     bvh::UninitVector<std::uint8_t> block_lanes_;      ///< per block: its triangles (1..4)
-    bvh::UninitVector<Sizes> sizes_;                   ///< per emitted binary node: its wide subtree
+    bvh::UninitVector<std::uint32_t> block_unit_;      ///< per block: its reference
+    bvh::UninitVector<Placed> sizes_;                  ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
+    std::size_t node_count_ = 0;
 };
 
 /// nodes (inner + leaf), leaves, max_depth and sah_cost (DESIGN.md s.3) of the wide tree. An
@@ -353,16 +400,17 @@ private:
 /// subtrees of the root's children are walked as parallel tasks (the dragon's walk took 4 ms
 /// on one thread) and summed in slot order, so the result does not depend on the threads.
 template <int W>
-void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& stats) {
+void wide_tree_stats(const WideBvh& bvh, AccelStats& stats) {
     stats.nodes = stats.leaves = stats.max_depth = 0;
     stats.sah_cost = 0.0;
-    if (count == 0) return;
+    if (bvh.node_count() == 0) return;
+    auto node = [&](std::uint32_t ref) -> const WideNode<W>& { return bvh.node<W>(ref); };
     auto child_box = [&](const WideNode<W>& n, int i) {
         return BBox{{n.bounds[0][i], n.bounds[1][i], n.bounds[2][i]}, {n.bounds[3][i], n.bounds[4][i], n.bounds[5][i]}};
     };
     BBox root;
     for (int i = 0; i < W; ++i)
-        if (!nodes[0].is_empty(i)) root.extend(child_box(nodes[0], i));
+        if (!node(0).is_empty(i)) root.extend(child_box(node(0), i));
     const double root_area = root.surface_area();
     auto rel = [&](const BBox& b) { return root_area > 0.0 ? b.surface_area() / root_area : 1.0; };
     struct Tally {
@@ -380,7 +428,7 @@ void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& st
         while (!stack.empty()) {
             const Item item = stack.back();
             stack.pop_back();
-            const WideNode<W>& n = nodes[item.node];
+            const WideNode<W>& n = node(item.node);
             t.max_depth = std::max<std::uint64_t>(t.max_depth, item.depth);
             for (int i = 0; i < W; ++i) {
                 if (n.is_empty(i)) continue;
@@ -400,7 +448,7 @@ void wide_tree_stats(const WideNode<W>* nodes, std::size_t count, AccelStats& st
     const Tally top = walk(0, 0, false);
     Tally below[W];
     tbb::parallel_for(0, W, [&](int i) {
-        if (!nodes[0].is_empty(i) && !nodes[0].is_leaf(i)) below[i] = walk(nodes[0].child[i], 1, true);
+        if (!node(0).is_empty(i) && !node(0).is_leaf(i)) below[i] = walk(node(0).child[i], 1, true);
     });
     double cost = 1.0 + top.cost;  // the root, then its slots, then the subtrees in slot order
     stats.nodes = 1 + top.nodes;
@@ -433,22 +481,22 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     prim_ids_ = std::move(built.prim_ids);
 
     edge_blocks_ = block_leaves_ && options.triangle_test == TriangleTest::moller_trumbore;
-    auto* blocks = block_leaves_ ? &blocks_ : nullptr;
     const CollapseCosts costs;
     // The collapse runs its big subtrees in parallel too, on the build's threads, and writes the
     // nodes straight into node_storage_.
     auto collapse = [&]<int W>() {
-        NodeLines<W, decltype(node_storage_)> out(node_storage_);
+        UnitArena<W, decltype(node_storage_)> out(node_storage_);
         bvh::run_on_threads(options.threads, [&] {
             auto run = [&](const auto& binary) {
-                Collapser<W, decltype(out), std::decay_t<decltype(binary)>>(binary, out, blocks, edge_blocks_,
-                                                                            triangles, prim_ids_, costs)
-                    .run();
+                Collapser<W, decltype(out), std::decay_t<decltype(binary)>> c(binary, out, block_leaves_, edge_blocks_,
+                                                                              triangles, prim_ids_, costs);
+                c.run();
+                node_count_ = c.node_count();
+                block_count_ = c.block_count();
             };
             if (!built.tree.nodes.empty()) run(built.tree.nodes);
             else run(built.nodes);
-            node_count_ = out.size();
-            wide_tree_stats(nodes<W>(), node_count_, stats_);
+            wide_tree_stats<W>(*this, stats_);
         });
         built.nodes = {};
         built.tree = {};
@@ -465,8 +513,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     stats_.references = built.references;
     stats_.width = width_;
     stats_.isa = to_string(isa_);
-    stats_.bytes = node_storage_.size() * sizeof(Line) + triangles_.size() * sizeof(Triangle) +
-                   prim_ids_.size() * sizeof(std::uint32_t) + blocks_.size() * sizeof(TriBlock4);
+    stats_.bytes = storage_bytes() + triangles_.size() * sizeof(Triangle) + prim_ids_.size() * sizeof(std::uint32_t);
 
     KernelSet k;
     switch (isa_) {

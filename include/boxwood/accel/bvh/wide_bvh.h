@@ -14,10 +14,10 @@ namespace boxwood {
 
 /// One wide node of W children. bounds[k][i] is child i's lo x, y, z (k = 0, 1, 2) and hi
 /// x, y, z (k = 3, 4, 5); an empty slot has lo = +inf and hi = -inf, which no ray enters.
-/// Child i is an inner node when count[i] == 0 (then child[i] indexes the node array), a
-/// leaf of count[i] triangles otherwise: starting at triangles()[child[i]] (scalar ISA), or
-/// at blocks()[child[i]] (SIMD ISAs, which test triangles four at a time); empty slots have
-/// count 0 and child = empty_slot.
+/// Child i is an inner node when count[i] == 0 (then child[i] is its reference,
+/// WideBvh::node()), a leaf of count[i] triangles otherwise: starting at triangles()[child[i]]
+/// (scalar ISA), or at WideBvh::leaf_blocks(child[i]) (SIMD ISAs, which test triangles four at a
+/// time); empty slots have count 0 and child = empty_slot.
 template <int W>
 struct alignas(64) WideNode {
     float bounds[6][W];
@@ -64,21 +64,33 @@ public:
 
     int width() const { return width_; }
     SimdIsa isa() const { return isa_; }
-    /// The root is node 0 (no nodes for an empty scene). Valid for width() == W only.
+    /// The nodes and the leaf blocks share one array, addressed in units of 16 bytes: a
+    /// reference is a unit's index. Each node is followed by its leaves' blocks, then (from the
+    /// next 64-byte line) by its inner children's subtrees in slot order, depth first; so a
+    /// node's leaves share its neighbourhood in memory (performance.md, part 18).
+    static constexpr std::size_t unit_bytes = 16;
+    /// The node at reference `ref`: the root is 0 (no nodes for an empty scene), the others are
+    /// their parents' child[]. Valid for width() == W only.
     template <int W>
-    const WideNode<W>* nodes() const {
-        return reinterpret_cast<const WideNode<W>*>(node_storage_.data());
+    const WideNode<W>& node(std::uint32_t ref) const {
+        return *reinterpret_cast<const WideNode<W>*>(storage() + std::size_t(ref) * unit_bytes);
     }
+    /// A leaf's first block, at reference `ref` (its parent's child[]), with block_leaves().
+    const TriBlock4* leaf_blocks(std::uint32_t ref) const {
+        return reinterpret_cast<const TriBlock4*>(storage() + std::size_t(ref) * unit_bytes);
+    }
+    const unsigned char* storage() const { return reinterpret_cast<const unsigned char*>(node_storage_.data()); }
+    /// The array's size in bytes: the nodes, the blocks and the padding before nodes.
+    std::size_t storage_bytes() const { return node_storage_.size() * sizeof(Line); }
     std::size_t node_count() const { return node_count_; }
     /// The triangles in leaf order for the scalar ISA's leaves; empty with block leaves.
     const LeafTriangles& triangles() const { return triangles_; }
     const LeafPrimIds& prim_ids() const { return prim_ids_; }
-    /// True when leaves reference blocks() (the SIMD ISAs) rather than triangles().
+    /// True when leaves reference leaf_blocks() (the SIMD ISAs) rather than triangles().
     bool block_leaves() const { return block_leaves_; }
     /// True when the blocks hold edges (the Moller-Trumbore test; see TriBlock4).
     bool edge_blocks() const { return edge_blocks_; }
-    const TriBlock4* blocks() const { return blocks_.data(); }
-    std::size_t block_count() const { return blocks_.size(); }
+    std::size_t block_count() const { return block_count_; }
 
     using IntersectFn = Hit (*)(const WideBvh&, const Ray&);
     using OccludedFn = bool (*)(const WideBvh&, const Ray&);
@@ -93,14 +105,14 @@ public:
         OccludedFromFn occluded_from = nullptr;
     };
 
-    /// The single-ray kernel over the subtree of inner node `node` alone, for a ray that
+    /// The single-ray kernel over the subtree of the inner node at reference `node` alone, for a ray that
     /// is_valid_ray() with tmin >= 0: folds the subtree's closest hit within [tmin, best_t] into
     /// (best_t, hit) as keep_closest() does (at t == best_t the lower primitive id wins). The
     /// packet kernels hand it a subtree that only a few of their lanes enter.
     void intersect_from(const Ray& ray, std::uint32_t node, float& best_t, Hit& hit) const {
         intersect_from_fn_(*this, ray, node, best_t, hit);
     }
-    /// Whether a triangle of inner node `node`'s subtree occludes the ray (as intersect_from).
+    /// Whether a triangle of the subtree at `node` occludes the ray (as intersect_from).
     bool occluded_from(const Ray& ray, std::uint32_t node) const { return occluded_from_fn_(*this, ray, node); }
 
     using PacketIntersectFn = void (*)(const WideBvh&, const Ray* rays, int count, std::uint32_t active, Hit* hits);
@@ -117,11 +129,12 @@ private:
     struct alignas(64) Line {
         unsigned char bytes[64];
     };
-    std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;  ///< the nodes, written in place by the collapse
+    /// The nodes and blocks (node()), written in place by the collapse.
+    std::vector<Line, AlignedAllocator<Line, 64, false>> node_storage_;
     std::size_t node_count_ = 0;
+    std::size_t block_count_ = 0;
     LeafTriangles triangles_;
     LeafPrimIds prim_ids_;
-    std::vector<TriBlock4, AlignedAllocator<TriBlock4, 64, false>> blocks_;  ///< every block written by the collapse
     bool block_leaves_ = false;
     bool edge_blocks_ = false;
     int width_ = 8;

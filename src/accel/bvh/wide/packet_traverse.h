@@ -185,7 +185,7 @@ struct PacketKernels {
     using M = typename L::M;
 
     struct Entry {
-        std::uint32_t ref;    ///< node index (count == 0), else the leaf's first triangle/block
+        std::uint32_t ref;    ///< node reference (count == 0), else the leaf's first triangle or block
         std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
         std::uint32_t mask;   ///< lanes still active below it (that entered its box, or may: frustum_test)
         float t_min;          ///< a lower bound of those lanes' entry distances (interval or lane minimum)
@@ -459,7 +459,7 @@ struct PacketKernels {
         PacketRays<N>& p, const Group& g, std::uint32_t& alive) {
         bool changed = false;
         if (bvh.block_leaves()) {  // the SIMD ISAs: coordinates from the leaf's TriBlock4s
-            const TriBlock4* blocks = bvh.blocks() + ref;
+            const TriBlock4* blocks = bvh.leaf_blocks(ref);
             BOXWOOD_DCHECK(watertight || bvh.edge_blocks());
             for (std::uint32_t j = 0; j < count; ++j) {
                 const TriBlock4& b = blocks[j / 4];
@@ -489,11 +489,11 @@ struct PacketKernels {
     /// +0.6% / -4.3%; performance.md part 15.)
     static constexpr int divergent_children = 3;
 
-    /// The lanes of `mask` walk inner node `node`'s subtree one at a time with the single-ray
-    /// kernel (WideBvh::intersect_from: the closest hit within [tmin, the lane's closest hit so
-    /// far], folded in as keep_closest() folds a triangle's, so the result is the one the packet
-    /// walk would give), then go on in the packet with their closest hits updated. Any hit: an
-    /// occluded lane leaves `alive`.
+    /// The lanes of `mask` walk the subtree of the inner node at `node` one at a time with the
+    /// single-ray kernel (WideBvh::intersect_from: the closest hit within [tmin, the lane's
+    /// closest hit so far], folded in as keep_closest() folds a triangle's, so the result is the
+    /// one the packet walk would give), then go on in the packet with their closest hits
+    /// updated. Any hit: an occluded lane leaves `alive`.
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline void walk_alone(const WideBvh& bvh, const Ray* rays,
                                                                             PacketRays<N>& p, Group& g,
@@ -522,7 +522,6 @@ struct PacketKernels {
     template <bool AnyHit>
     BOXWOOD_WIDE_TARGET static std::uint32_t trace_group(const WideBvh& bvh, const Ray* rays, PacketRays<N>& p,
                                                         std::uint32_t group, std::uint32_t key) {
-        const WideNode<W>* nodes = bvh.template nodes<W>();
         Group g;
         for (int a = 0; a < 3; ++a) {
             g.org[a] = L::load(p.org[a]);
@@ -567,7 +566,7 @@ struct PacketKernels {
                 // Inner node: the children some lane of cur.mask enters; descend into the
                 // nearest, push the others (nearest popped first); any hit: the last slot
                 // first (add_child).
-                const WideNode<W>& node = nodes[cur.ref];
+                const WideNode<W>& node = bvh.template node<W>(cur.ref);
                 Entry hits[W];
                 int n = 0;
                 if (g.fr.enabled) {

@@ -19,11 +19,11 @@ template <int W>
     // Fixed line counts where the size is known at compile time: the loops unroll (a loop over
     // a size picked at run time cost 4 instructions a line: bunny diffuse rays -5% instructions).
     if (count == 0) {
-        const char* p = reinterpret_cast<const char*>(bvh.template nodes<W>() + ref);
+        const char* p = reinterpret_cast<const char*>(&bvh.template node<W>(ref));
         for (std::size_t line = 0; line < sizeof(WideNode<W>); line += 64) __builtin_prefetch(p + line);
     } else if (block_leaves) {
         // A 176-byte block may straddle four lines: the last request is at its last byte.
-        const char* p = reinterpret_cast<const char*>(bvh.blocks() + ref);
+        const char* p = reinterpret_cast<const char*>(bvh.leaf_blocks(ref));
         for (std::size_t line = 0; line < sizeof(TriBlock4); line += 64) __builtin_prefetch(p + line);
         __builtin_prefetch(p + sizeof(TriBlock4) - 1);
     } else {

@@ -85,7 +85,7 @@ struct WideKernels {
     /// The node test's per-ray data, with the SIMD leaves' per-ray constants for Test.
     using RayData = typename NodeTest::template RayData<Test>;
     struct Entry {
-        std::uint32_t ref;    ///< node index (count == 0) or first triangle of a leaf
+        std::uint32_t ref;    ///< node reference (count == 0), else the leaf's first triangle or block
         std::uint32_t count;  ///< 0 for an inner node, else the leaf's triangle count
         float t_entry;
     };
@@ -109,7 +109,7 @@ struct WideKernels {
         else return e.t_entry > best_t;
     }
 
-    /// A leaf's `count` triangles at `ref` (a triangle index, or a block index with
+    /// A leaf's `count` triangles at `ref` (a triangle index, or its first block's reference with
     /// NodeTest::block_leaves): the node test's SIMD triangle test on blocks where it has one
     /// (leaf_simd4.h), else the scalar loop of the binary kernel.
     template <bool AnyHit>
@@ -117,14 +117,14 @@ struct WideKernels {
         const WideBvh& bvh, std::uint32_t ref, std::uint32_t count, const Ray& ray, const RayData& rd,
         const TriangleTester<Test>& tester, float& best_t, Hit& hit) {
         if constexpr (NodeTest::block_leaves) {
-            return NodeTest::template leaf<AnyHit>(bvh.blocks() + ref, count, ray, tester, rd, best_t, hit);
+            return NodeTest::template leaf<AnyHit>(bvh.leaf_blocks(ref), count, ray, tester, rd, best_t, hit);
         } else {
             return intersect_triangles<Test, AnyHit>(bvh.triangles().data(), bvh.prim_ids().data(), ref, count, ray,
                                                      tester, best_t, hit);
         }
     }
 
-    /// One traversal of the tree (of the subtree of inner node `start`) with the node test's ray
+    /// One traversal of the tree (of the subtree of the inner node at reference `start`) with the node test's ray
     /// data `rd` (one half of the ray, see ray_box.h) over [box_tmin, best_t], updating the
     /// closest hit (best_t, hit). Octant >= 0:
     /// the ray's direction signs (bit a: negative on axis a), fixed at compile time for node
@@ -136,7 +136,6 @@ struct WideKernels {
                                                                       float box_tmin, float& best_t_io, Hit& hit_io,
                                                                       TraversalCounters* counters,
                                                                       std::uint32_t start = 0) {
-        const WideNode<W>* nodes = bvh.template nodes<W>();
         const float tmin = box_tmin;
         float best_t = best_t_io;  // locals, so the hot state stays in registers
         Hit hit = hit_io;
@@ -147,7 +146,7 @@ struct WideKernels {
         int top = 0;
         std::uint32_t current = start;
         for (;;) {
-            const WideNode<W>& node = nodes[current];
+            const WideNode<W>& node = bvh.template node<W>(current);
             // The child and count line (W = 8; at W = 4 it is the last bounds line) is read only
             // after the box test: request it with the bounds' lines rather than after them.
             __builtin_prefetch(&node.child[0]);
@@ -346,14 +345,14 @@ struct WideKernels {
         run<false, true>(b, ray, h, &c);
         return h;
     }
-    /// One forward walk of inner node `node`'s subtree (WideBvh::intersect_from), with the
+    /// One forward walk of the subtree at inner node reference `node` (WideBvh::intersect_from), with the
     /// directions read from the ray data (the blended copy, not an octant's): the packet kernels'
     /// rays have tmin >= 0 and pass is_valid_ray().
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run_from(const WideBvh& bvh, const Ray& ray,
                                                                           std::uint32_t node, float& best_t,
                                                                           Hit& hit) {
-        BOXWOOD_DCHECK(is_valid_ray(ray) && !(ray.tmin < 0.0f) && node < bvh.node_count());
+        BOXWOOD_DCHECK(is_valid_ray(ray) && !(ray.tmin < 0.0f) && std::size_t(node) * WideBvh::unit_bytes < bvh.storage_bytes());
         const TriangleTester<Test> tester(ray);
         const WideRayBase base(ray, RayHalf::forward);
         const RayData rd(base, ray, tester);
