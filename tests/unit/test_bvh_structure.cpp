@@ -195,6 +195,29 @@ TEST(BvhStructure, WideCollapseIsDepthFirstAtEveryThreadCount) {
             }
 }
 
+TEST(BvhStructure, WideLayoutOfSmallScenesAndOfTheSbvh) {
+    // A root that is one leaf (1 and 4 triangles), a root leaf split into two blocks (5, 8), a
+    // few levels (300), and the sbvh's tree (collapsed from the flattened binary tree).
+    const auto soup = test::random_soup(300, 28);
+    for (std::size_t n : {std::size_t(1), std::size_t(4), std::size_t(5), std::size_t(8), std::size_t(300)})
+        for (const char* builder : {"binned-sah", "sbvh"})
+            for (int width : {4, 8})
+                for (SimdIsa isa : {SimdIsa::scalar, SimdIsa::auto_}) {
+                    SCOPED_TRACE(std::to_string(n) + " triangles, " + builder + ", width " + std::to_string(width) +
+                                 " isa " + to_string(resolve_simd_isa(isa)));
+                    BuildOptions o;
+                    o.builder = builder;
+                    o.width = width;
+                    o.isa = isa;
+                    o.leaf_size = 8;  // 5 and 8 triangles: one leaf of two blocks
+                    const std::vector<Triangle> tris(soup.begin(), soup.begin() + std::ptrdiff_t(n));
+                    const WideBvh bvh(tris, o);
+                    ASSERT_GT(bvh.node_count(), 0u);
+                    if (width == 4) expect_depth_first<4>(bvh);
+                    else expect_depth_first<8>(bvh);
+                }
+}
+
 TEST(BvhStructure, SbvhBeatsSweepSahWhereTrianglesAreLong) {
     auto cost = [](const std::vector<Triangle>& tris, const char* builder) {
         BuildOptions o;

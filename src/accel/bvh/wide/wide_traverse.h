@@ -352,7 +352,8 @@ struct WideKernels {
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run_from(const WideBvh& bvh, const Ray& ray,
                                                                           std::uint32_t node, float& best_t,
                                                                           Hit& hit) {
-        BOXWOOD_DCHECK(is_valid_ray(ray) && !(ray.tmin < 0.0f) && std::size_t(node) * WideBvh::unit_bytes < bvh.storage_bytes());
+        BOXWOOD_DCHECK(is_valid_ray(ray) && !(ray.tmin < 0.0f) && node % (64 / WideBvh::unit_bytes) == 0 &&
+                       std::size_t(node) * WideBvh::unit_bytes + sizeof(WideNode<W>) <= bvh.storage_bytes());
         const TriangleTester<Test> tester(ray);
         const WideRayBase base(ray, RayHalf::forward);
         const RayData rd(base, ray, tester);
