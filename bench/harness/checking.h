@@ -5,7 +5,9 @@
 /// suites': the same primitive, or both hit with t within 1e-5 relative (an exact tie between
 /// triangles). A mismatch where either answer lies within 1e-4 (barycentric) of a triangle edge or
 /// within 1e-4 relative of tmin/tmax is "tolerated" (systems with other triangle tests may round
-/// such rays the other way); any other mismatch makes the system wrong.
+/// such rays the other way), and so is one that brute force with the system's own kind of triangle
+/// test gives too (a ray grazing a triangle, whose t the tests round 4e-4 apart); any other
+/// mismatch makes the system wrong.
 #include <cstdint>
 #include <vector>
 
@@ -31,8 +33,10 @@ struct CheckResult {
 /// Brute force on up to max_rays evenly spaced rays of `workload`, on all threads.
 Reference make_reference(const BruteForce& brute, const Workload& workload, std::size_t max_rays);
 
-/// The system's answers on the reference's rays, classified.
-CheckResult check_against(const System& system, const Workload& workload, const Reference& reference);
+/// The system's answers on the reference's rays, classified. `own_test`: brute force with the
+/// system's kind of triangle test (Moller-Trumbore for a system that is not watertight), or null.
+CheckResult check_against(const System& system, const Workload& workload, const Reference& reference,
+                          const BruteForce* own_test = nullptr);
 
 /// True when two closest hits agree (same prim, both miss, or a tie in t).
 bool hits_agree(const Hit& a, const Hit& b);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -254,6 +255,9 @@ Json run_bench(const BenchConfig& cfg) {
         std::size_t(1e9 / double(std::max<std::size_t>(triangles.size(), 1)) / std::max<std::size_t>(workloads.size(), 1)),
         std::size_t(std::min<std::uint64_t>(64, cfg.check_rays)), std::size_t(cfg.check_rays));
     std::vector<Reference> references;
+    // For rows whose test is not watertight: a mismatch this brute force gives too is the
+    // triangle test's, not the traversal's (check_against). Made only when such a row has one.
+    std::unique_ptr<BruteForce> brute_mt;
     if (!workloads.empty()) {
         start = Clock::now();
         BruteForce brute(triangles, TriangleTest::watertight);
@@ -265,7 +269,9 @@ Json run_bench(const BenchConfig& cfg) {
                        {"sample_rays_per_workload", workloads.empty() ? 0 : references.front().indices.size()},
                        {"rule", "agree: same prim, both miss, or both hit with t within 1e-5 relative (a tie); "
                                 "tolerated: a mismatch within 1e-4 barycentric of an edge or 1e-4 relative of "
-                                "tmin/tmax; anything else is wrong and the row is not timed"}};
+                                "tmin/tmax, or (a row whose triangle test is not watertight) one that brute force "
+                                "with the Moller-Trumbore test gives too; anything else is wrong and the row is "
+                                "not timed"}};
 
     // Brute force is O(triangles) per ray: it is timed on every k-th ray only.
     const std::size_t brute_rays = std::max<std::size_t>(
@@ -371,7 +377,11 @@ Json run_bench(const BenchConfig& cfg) {
                                                 {"tolerated", 0}, {"wrong", 0}, {"status", "ok"}, {"reference", true}};
                     continue;
                 }
-                const CheckResult c = check_against(*systems[k], workloads[w], references[w]);
+                CheckResult c = check_against(*systems[k], workloads[w], references[w]);
+                if (!c.ok() && systems[k]->triangle_test != "watertight") {
+                    if (!brute_mt) brute_mt = std::make_unique<BruteForce>(triangles, TriangleTest::moller_trumbore);
+                    c = check_against(*systems[k], workloads[w], references[w], brute_mt.get());
+                }
                 correct[k][w] = c.ok();
                 all_ok = all_ok && c.ok();
                 check[workloads[w].name] = {{"rays", c.rays}, {"agree", c.agree}, {"tolerated", c.tolerated},

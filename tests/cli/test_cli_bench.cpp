@@ -216,6 +216,37 @@ TEST(CliBench, RayFileIsWorkloadFile) {
     }
 }
 
+// A ray grazing a small triangle (the glTF diorama's triangle 97810 and one of its reversed
+// shadow rays, whose tmax ends at the surface it left): Moller-Trumbore puts the hit at 6.25962,
+// the watertight test at 6.26300, and tmax 6.26175 lies between, 3.4e-4 relative from the first,
+// beyond the end tolerance, and both hits are 0.01 or more from every edge. Brute force with Moller-Trumbore gives the Moller-Trumbore
+// rows' answer, so it is the triangle test's, tolerated, not a traversal error that stops the row.
+TEST(CliBench, MollerTrumboreRoundingOnAGrazingRayIsTolerated) {
+    const std::string dir = temp_dir("CliBench_Grazing");
+    const std::string obj = dir + "/sliver.obj", rays = dir + "/grazing.rays";
+    write_file(obj,
+               "v -0.223043188 -0.165762246 0.4201051\n"
+               "v -0.391705036 -0.195424482 0.701206446\n"
+               "v -0.383200794 -0.307601362 0.701151013\n"
+               "f 1 2 3\n");
+    write_rays_file(rays, {Ray{{-0.149317622f, 6.02111149f, -0.466191888f}, 0.0f,
+                               {-0.0159298331f, -0.988788605f, 0.148469865f}, 6.26174593f}});
+    for (const char* any_hit : {"", " --any-hit"}) {
+        SCOPED_TRACE(any_hit);
+        const nlohmann::json j = bench_json(quoted(obj) + " --rays " + quoted(rays) + any_hit +
+                                            " --triangle-test moller-trumbore --variants none" + tiny);
+        int tolerated = 0;
+        for (const auto& row : j["results"]) {
+            SCOPED_TRACE(row.dump());
+            EXPECT_EQ(row["status"], "ok");
+            if (row["system"] != "boxwood") continue;
+            EXPECT_EQ(row["check"]["file"]["wrong"], 0);
+            tolerated += row["check"]["file"]["tolerated"].get<int>();
+        }
+        EXPECT_GT(tolerated, 0);  // the two tests do disagree on this ray
+    }
+}
+
 // A camera looking away from the scene: every primary ray misses, so there are no diffuse or
 // shadow rays. Those workloads are not timed (no made-up 0 Mrays/s, no 0/0 ratio printed as nan).
 TEST(CliBench, CameraLookingAwayTimesOnlyPrimaryRays) {
