@@ -29,7 +29,6 @@ using simd::Float4;
 constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
 constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
-constexpr std::uint32_t block_partition_threshold = 512;  // nodes this big partition block-wise
 
 /// A primitive's box and index in one 32-byte record, so binning and partitioning stream
 /// through one contiguous array (Embree's layout): the index rides in lane 3 of `lo_index`.
@@ -247,11 +246,10 @@ private:
                                         Box4 centroids[2]) {
         PrimRef* refs = refs_.data();
         std::uint32_t i = begin, j = end;
-        if (end - begin >= block_partition_threshold) {
+        auto block_pass = [&]<int block>() {
             // Block partition (Edelkamp, Weiss 2016, "BlockQuicksort"): classify a block at
             // each end without branches, noting the misplaced primitives, then swap them in
             // pairs. The one-by-one loop below mispredicts at about every change of side.
-            constexpr int block = 128;
             std::uint8_t off_l[block], off_r[block];
             int num_l = 0, num_r = 0, start_l = 0, start_r = 0;
             while (j - i > 2 * block) {
@@ -284,7 +282,15 @@ private:
                 box[1].extend(refs[k].lo(), refs[k].hi);
                 centroids[1].extend(c, c);
             }
-        }
+        };
+        // Blocks of 128 for big nodes, smaller ones for small nodes (a block pass runs while more
+        // than two blocks are left). Smaller nodes went one by one before: blocks of 16 from 64
+        // primitives and of 4 from 9 made the default build 0.91-0.99x as long (bunny 0.91,
+        // dragon_res2 0.92, the diorama 0.98, one thread), with the same trees byte for byte.
+        const std::uint32_t count = end - begin;
+        if (count >= 512) block_pass.template operator()<128>();
+        else if (count >= 64) block_pass.template operator()<16>();
+        else if (count > 8) block_pass.template operator()<4>();
         for (;;) {
             while (i < j && goes_left(refs[i])) {
                 const Float4 c = refs[i].centroid();
