@@ -48,6 +48,7 @@ function(boxwood_add_test_suite suite)
 endfunction()
 
 boxwood_add_test_suite(unit)
+target_link_libraries(test_bench_check PRIVATE boxwood_bench_harness)  # the bench's check itself
 boxwood_add_test_suite(property)
 boxwood_add_test_suite(cli)
 boxwood_add_test_suite(image)

@@ -6,7 +6,7 @@
 /// triangles). A mismatch where either answer lies within 1e-4 (barycentric) of a triangle edge or
 /// within 1e-4 relative of tmin/tmax is "tolerated" (systems with other triangle tests may round
 /// such rays the other way), and so is one that brute force with the system's own kind of triangle
-/// test gives too (a ray grazing a triangle, whose t the tests round 4e-4 apart); any other
+/// test gives too (say a ray grazing a triangle, whose t the tests round 5.4e-4 apart); any other
 /// mismatch makes the system wrong.
 #include <cstdint>
 #include <vector>

@@ -394,6 +394,7 @@ Json run_bench(const BenchConfig& cfg) {
             row_json[k]["check"] = check;
             row_json[k]["status"] = all_ok ? "ok" : "wrong";
         }
+        brute_mt.reset();  // a copy of the triangles, not needed past the check
 
         // Work per ray (nodes visited, triangles tested) from a counting pass outside timing.
         for (std::size_t k = 0; k < systems.size(); ++k) {
