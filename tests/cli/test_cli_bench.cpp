@@ -3,7 +3,9 @@
 // synthetic build-only runs and bad usage. Small images and --reps 1 keep it to seconds.
 #include <gtest/gtest.h>
 
+#include <iomanip>
 #include <regex>
+#include <sstream>
 #include <set>
 #include <string>
 
@@ -11,6 +13,7 @@
 
 #include "boxwood/accel/accel.h"
 #include "cli_support.h"
+#include "grazing_case.h"
 
 namespace boxwood::test {
 namespace {
@@ -216,21 +219,20 @@ TEST(CliBench, RayFileIsWorkloadFile) {
     }
 }
 
-// A ray grazing a small triangle (the glTF diorama's triangle 97810 and one of its reversed
-// shadow rays, whose tmax ends at the surface it left): Moller-Trumbore puts the hit at 6.25962,
-// the watertight test at 6.26300, and tmax 6.26175 lies between, 3.4e-4 relative from the first,
-// beyond the end tolerance, and both hits are 0.01 or more from every edge. Brute force with Moller-Trumbore gives the Moller-Trumbore
-// rows' answer, so it is the triangle test's, tolerated, not a traversal error that stops the row.
+// The grazing case (grazing_case.h): Moller-Trumbore hits the triangle before tmax, the
+// watertight test after it, neither near an edge or tmax by the check's tolerances. Brute force
+// with Moller-Trumbore gives the Moller-Trumbore rows' answer, so the mismatch is the triangle
+// test's, tolerated, not a traversal error that stops the row.
 TEST(CliBench, MollerTrumboreRoundingOnAGrazingRayIsTolerated) {
     const std::string dir = temp_dir("CliBench_Grazing");
     const std::string obj = dir + "/sliver.obj", rays = dir + "/grazing.rays";
-    write_file(obj,
-               "v -0.223043188 -0.165762246 0.4201051\n"
-               "v -0.391705036 -0.195424482 0.701206446\n"
-               "v -0.383200794 -0.307601362 0.701151013\n"
-               "f 1 2 3\n");
-    write_rays_file(rays, {Ray{{-0.149317622f, 6.02111149f, -0.466191888f}, 0.0f,
-                               {-0.0159298331f, -0.988788605f, 0.148469865f}, 6.26174593f}});
+    std::ostringstream text;
+    text << std::setprecision(9);  // 9 significant digits give the same floats back
+    for (const Vec3& p : {test::grazed_triangle.p0, test::grazed_triangle.p1, test::grazed_triangle.p2})
+        text << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    text << "f 1 2 3\n";
+    write_file(obj, text.str());
+    write_rays_file(rays, {test::grazing_ray});
     for (const char* any_hit : {"", " --any-hit"}) {
         SCOPED_TRACE(any_hit);
         const nlohmann::json j = bench_json(quoted(obj) + " --rays " + quoted(rays) + any_hit +

@@ -172,10 +172,10 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     EXPECT_EQ(st.width, W);
     EXPECT_EQ(wide.block_leaves(), wide.isa() != SimdIsa::scalar);
     EXPECT_EQ(st.bytes, wide.storage_bytes() + wide.triangles().size() * sizeof(Triangle) + wide.prim_ids().size() * 4);
-    // The nodes and blocks, and less than a line of padding after each node's blocks.
+    // The nodes and blocks, and at most three 16-byte units of padding after each node's blocks.
     const std::size_t packed = wide.node_count() * sizeof(WideNode<W>) + wide.block_count() * sizeof(TriBlock4);
     EXPECT_GE(wide.storage_bytes(), packed);
-    EXPECT_LT(wide.storage_bytes(), packed + wide.node_count() * 64);
+    EXPECT_LE(wide.storage_bytes(), packed + wide.node_count() * 48);
     // Fewer inner nodes than the binary tree (a wide node replaces up to W - 1 binary ones).
     EXPECT_LE(inner, std::max<std::uint64_t>(1, binary.stats().nodes - binary.stats().leaves));
     // A root leaf gets a wide root above it (one node more); otherwise the wide tree's SAH

@@ -8,6 +8,7 @@
 
 #include "boxwood/accel/brute_force.h"
 #include "checking.h"
+#include "grazing_case.h"
 
 namespace boxwood::bench {
 namespace {
@@ -20,17 +21,14 @@ struct FakeSystem final : System {
     bool occluded_one(const Ray& ray) const override { return answer(ray).is_hit(); }
 };
 
-// Triangle 0: the diorama's triangle 97810, and a ray grazing it that ends at the surface it
-// left: Moller-Trumbore hits it at t 6.25962 (before tmax 6.26175, 3.4e-4 relative, beyond the
-// end tolerance), the watertight test at 6.26300, after tmax. Triangle 1: a plain one, hit
-// straight through its middle by ray 1.
+// Triangle 0 and ray 0: the grazing case (grazing_case.h), where Moller-Trumbore hits and the
+// watertight test misses. Triangle 1: a plain one, hit straight through its middle by ray 1.
 const std::vector<Triangle> triangles = {
-    {{-0.223043188f, -0.165762246f, 0.4201051f}, {-0.391705036f, -0.195424482f, 0.701206446f},
-     {-0.383200794f, -0.307601362f, 0.701151013f}},
+    test::grazed_triangle,
     {{-1.0f, -1.0f, 10.0f}, {1.0f, -1.0f, 10.0f}, {0.0f, 1.0f, 10.0f}},
 };
 const std::vector<Ray> rays = {
-    {{-0.149317622f, 6.02111149f, -0.466191888f}, 0.0f, {-0.0159298331f, -0.988788605f, 0.148469865f}, 6.26174593f},
+    test::grazing_ray,
     {{0.0f, -0.2f, 0.0f}, 0.0f, {0.0f, 0.0f, 1.0f}, 100.0f},
 };
 

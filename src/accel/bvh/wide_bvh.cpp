@@ -72,7 +72,9 @@ public:
     }
 
 private:
-    unsigned char* at(std::uint32_t ref) { return reinterpret_cast<unsigned char*>(lines_.data()) + std::size_t(ref) * unit; }
+    unsigned char* at(std::uint32_t ref) {
+        return reinterpret_cast<unsigned char*>(lines_.data()) + std::size_t(ref) * unit;
+    }
     Lines& lines_;
 };
 
@@ -98,12 +100,13 @@ public:
         if (bin_.empty()) return;
         if (is_leaf(bin_[0])) {  // one leaf: a root with a single child
             const std::uint32_t count = bin_[0].count(), blocks = blocks_ ? (count + 3) / 4 : 0;
-            out_.resize(Out::to_line(Out::node_units + std::uint64_t(blocks) * Out::block_units));
+            const std::uint64_t used = Out::node_units + std::uint64_t(blocks) * Out::block_units;
+            out_.resize(Out::to_line(used));
             node_count_ = 1;
             resize_blocks(blocks);
             init_node(0);
             set_child(0, 0, 0, leaf_ref(bin_[0].index, count, 0, Out::node_units), count);
-            out_.pad(Out::node_units + std::uint64_t(blocks) * Out::block_units);
+            out_.pad(used);
             if (blocks_) write_blocks();
             return;
         }
@@ -120,7 +123,7 @@ public:
         // References are 32-bit unit indices: 64 GiB of nodes and blocks.
         if (total.units > std::numeric_limits<std::uint32_t>::max())
             throw InvalidArgument("the wide BVH of " + std::to_string(prims_.size()) +
-                                  " triangles would need over 64 GiB of nodes and blocks");
+                                  " triangles would need 64 GiB or more of nodes and blocks");
         out_.resize(total.units);
         node_count_ = total.nodes;
         resize_blocks(total.blocks);

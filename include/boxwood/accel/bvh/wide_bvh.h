@@ -105,8 +105,8 @@ public:
         OccludedFromFn occluded_from = nullptr;
     };
 
-    /// The single-ray kernel over the subtree of the inner node at reference `node` alone, for a ray that
-    /// is_valid_ray() with tmin >= 0: folds the subtree's closest hit within [tmin, best_t] into
+    /// The single-ray kernel over the subtree of the inner node at reference `node` alone, for a
+    /// ray that is_valid_ray() with tmin >= 0: folds the subtree's closest hit within [tmin, best_t] into
     /// (best_t, hit) as keep_closest() does (at t == best_t the lower primitive id wins). The
     /// packet kernels hand it a subtree that only a few of their lanes enter.
     void intersect_from(const Ray& ray, std::uint32_t node, float& best_t, Hit& hit) const {

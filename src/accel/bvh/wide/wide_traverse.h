@@ -124,11 +124,11 @@ struct WideKernels {
         }
     }
 
-    /// One traversal of the tree (of the subtree of the inner node at reference `start`) with the node test's ray
-    /// data `rd` (one half of the ray, see ray_box.h) over [box_tmin, best_t], updating the
-    /// closest hit (best_t, hit). Octant >= 0:
-    /// the ray's direction signs (bit a: negative on axis a), fixed at compile time for node
-    /// tests that take it (octant_kernels); -1: read from rd.
+    /// One traversal of the tree (of the subtree of the inner node at reference `start`) with the
+    /// node test's ray data `rd` (one half of the ray, see ray_box.h) over [box_tmin, best_t],
+    /// updating the closest hit (best_t, hit). Octant >= 0: the ray's direction signs (bit a:
+    /// negative on axis a), fixed at compile time for node tests that take it (octant_kernels);
+    /// -1: read from rd.
     template <bool AnyHit, bool Count, int Octant = -1>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool walk(const WideBvh& bvh, const Ray& ray,
                                                                       const RayData& rd,
@@ -345,9 +345,9 @@ struct WideKernels {
         run<false, true>(b, ray, h, &c);
         return h;
     }
-    /// One forward walk of the subtree at inner node reference `node` (WideBvh::intersect_from), with the
-    /// directions read from the ray data (the blended copy, not an octant's): the packet kernels'
-    /// rays have tmin >= 0 and pass is_valid_ray().
+    /// One forward walk of the subtree at inner node reference `node` (WideBvh::intersect_from),
+    /// with the directions read from the ray data (the blended copy, not an octant's): the packet
+    /// kernels' rays have tmin >= 0 and pass is_valid_ray().
     template <bool AnyHit>
     [[gnu::always_inline]] BOXWOOD_WIDE_TARGET static inline bool run_from(const WideBvh& bvh, const Ray& ray,
                                                                           std::uint32_t node, float& best_t,
