@@ -29,6 +29,9 @@ using simd::Float4;
 constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
 constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
+/// Nodes of this many primitives or more bin into two sets (fill_bins): from 256, the diorama
+/// and the bunny built 2-3% faster (from 1024 about as fast), the same trees.
+constexpr std::uint32_t two_set_min = 256;
 
 /// A primitive's box and index in one 32-byte record, so binning and partitioning stream
 /// through one contiguous array (Embree's layout): the index rides in lane 3 of `lo_index`.
@@ -164,17 +167,40 @@ private:
     }
 
     void fill_bins(Binning& binning, const BinMapping& map, std::uint32_t begin, std::uint32_t end) const {
-        auto body = [&](const tbb::blocked_range<std::uint32_t>& r, Binning& acc) {
-            for (std::uint32_t i = r.begin(); i != r.end(); ++i) {
-                const PrimRef& ref = refs_[i];
-                const Float4 lo = ref.lo();
-                int b[3];
-                map.map((lo + ref.hi) * Float4(0.5f), b);
-                for (int a = 0; a < 3; ++a) {
-                    acc.box[a][b[a]].extend(lo, ref.hi);
-                    acc.count[a][b[a]]++;
-                }
+        auto bin_one = [&](const PrimRef& ref, Binning& into) {
+            const Float4 lo = ref.lo();
+            int b[3];
+            map.map((lo + ref.hi) * Float4(0.5f), b);
+            for (int a = 0; a < 3; ++a) {
+                into.box[a][b[a]].extend(lo, ref.hi);
+                into.count[a][b[a]]++;
             }
+        };
+        auto body = [&](const tbb::blocked_range<std::uint32_t>& r, Binning& acc) {
+            std::uint32_t i = r.begin();
+            if (r.size() >= two_set_min) {
+                // Neighbouring primitives often fall into the same bins, and each update of a
+                // bin's box and count then waits for the previous one's store. Every other
+                // primitive goes into a second set of bins, merged at the end: half the chain.
+                // Min, max and sums of counts do not depend on the order: the same bins.
+                Binning second;
+                second.reset(acc.bins);
+                for (; i + 1 < r.end(); i += 2) {
+                    const PrimRef &p = refs_[i], &q = refs_[i + 1];
+                    const Float4 p_lo = p.lo(), q_lo = q.lo();
+                    int pb[3], qb[3];
+                    map.map((p_lo + p.hi) * Float4(0.5f), pb);
+                    map.map((q_lo + q.hi) * Float4(0.5f), qb);
+                    for (int a = 0; a < 3; ++a) {  // interleaved by hand: gcc keeps the stores' order
+                        acc.box[a][pb[a]].extend(p_lo, p.hi);
+                        acc.count[a][pb[a]]++;
+                        second.box[a][qb[a]].extend(q_lo, q.hi);
+                        second.count[a][qb[a]]++;
+                    }
+                }
+                acc.merge(second);
+            }
+            for (; i != r.end(); ++i) bin_one(refs_[i], acc);
         };
         if (end - begin < parallel_binning_threshold) {
             body(tbb::blocked_range<std::uint32_t>(begin, end), binning);
