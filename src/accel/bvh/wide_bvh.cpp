@@ -354,8 +354,20 @@ private:
     /// parallel pass, whose independent loads overlap (in place() each leaf's gathers waited on
     /// the walk of the tree: dragon_res2 build 1.04x / 1.13x at one / two threads).
     void write_blocks() {
+        constexpr std::size_t prefetch_blocks = 8;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, block_first_.size(), 1024), [&](const auto& r) {
             for (std::size_t at = r.begin(); at != r.end(); ++at) {
+                // The triangles are read in leaf order, scattered over the input: their loads
+                // miss, and a block's work is too long for many to overlap. Prefetching both
+                // lines of each triangle eight blocks ahead: the diorama built 2% faster.
+                if (at + prefetch_blocks < r.end()) {
+                    const std::uint32_t ahead = block_first_[at + prefetch_blocks];
+                    for (std::uint32_t lane = 0; lane < block_lanes_[at + prefetch_blocks]; ++lane) {
+                        const char* t = reinterpret_cast<const char*>(&input_[prims_[ahead + lane]]);
+                        __builtin_prefetch(t);
+                        __builtin_prefetch(t + sizeof(Triangle) - 1);
+                    }
+                }
                 TriBlock4 b{};
                 const std::uint32_t first = block_first_[at];
                 for (std::uint32_t lane = 0; lane < 4; ++lane) {
