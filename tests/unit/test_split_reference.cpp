@@ -136,17 +136,45 @@ TEST(SplitReference, ChainsOfSplitsCoverTheTriangle) {
     EXPECT_GT(checked, 100000);
 }
 
-TEST(SplitReference, FloatRoundingHelpers) {
-    EXPECT_EQ(float_at_or_below(1.0), 1.0f);
-    EXPECT_EQ(float_at_or_above(1.0), 1.0f);
-    const double x = 1.0 + 1e-12;
-    EXPECT_EQ(float_at_or_below(x), 1.0f);
-    EXPECT_EQ(float_at_or_above(x), std::nextafter(1.0f, 2.0f));
-    EXPECT_EQ(float_at_or_below(-x), -std::nextafter(1.0f, 2.0f));
-    EXPECT_EQ(float_at_or_above(-x), -1.0f);
-    EXPECT_EQ(next_float_down(0.0f), -std::numeric_limits<float>::denorm_min());
-    EXPECT_EQ(next_float_up(0.0f), std::numeric_limits<float>::denorm_min());
-    EXPECT_EQ(next_float_up(-std::numeric_limits<float>::denorm_min()), -0.0f);
+TEST(SplitReference, ConservativeAtTheEndsOfTheFloatRange) {
+    // Coordinates near FLT_MAX (where a + s (b - a) would overflow, so the edge's range is
+    // used), subnormal ones (where the pad's FLT_MIN covers the roundings), and both mixed.
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const float big = 0.9f * std::numeric_limits<float>::max(), sub = 1e-40f;
+    long checked = 0;
+    for (int i = 0; i < 300; ++i) {
+        const float sa = i % 3 == 0 ? big : i % 3 == 1 ? sub : big, sb = i % 3 == 2 ? sub : sa;
+        auto vec = [&](float scale) { return Vec3{u(rng) * scale, u(rng) * scale, u(rng) * scale}; };
+        const Triangle tri{vec(sa), vec(sb), vec(sa)};
+        const BBox box = tri.bounds();
+        for (int axis = 0; axis < 3; ++axis) {
+            if (!(box.hi[axis] > box.lo[axis])) continue;
+            for (int k = 0; k < 4; ++k) {
+                const double t = 0.5 + 0.5 * double(u(rng));  // in double: hi - lo overflows float
+                const float pos = float(double(box.lo[axis]) + t * (double(box.hi[axis]) - double(box.lo[axis])));
+                checked += check_split(tri, box, axis, pos, rng);
+            }
+        }
+    }
+    EXPECT_GT(checked, 10000);
+}
+
+TEST(SplitReference, CrossingsAreTight) {
+    // Conservative is not enough: a crossing's box on the other axes spans only a few float steps
+    // of the edge's magnitude (the pad), not the whole edge. A long diagonal edge crossing x = 0.
+    const Triangle tri{{-100, -100, -100}, {100, 100, 100}, {-100, 100, -100}};
+    const BBox box = tri.bounds();
+    const auto [left, right] = split_reference(tri, box, 0, 0.0f);
+    // The left side: vertices p0 and p2 (x = -100) and the crossings of edges p0p1 (at y = z = 0)
+    // and p1p2 (at y = 100, z = 0): its box reaches z = 0 and no further than 1e-3 past it.
+    EXPECT_GE(left.hi[2], 0.0f);
+    EXPECT_LT(left.hi[2], 1e-3f);
+    EXPECT_GE(right.hi[2], 100.0f);
+    EXPECT_LE(right.lo[2], 0.0f);
+    EXPECT_GT(right.lo[2], -1e-3f);
+    EXPECT_LE(right.lo[1], 0.0f);
+    EXPECT_GT(right.lo[1], -1e-3f);
 }
 
 TEST(SplitReference, OneSideOnly) {

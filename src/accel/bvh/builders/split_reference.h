@@ -4,7 +4,6 @@
 /// bounds of the triangle's part on each side, conservative (every point of the triangle on
 /// that side and inside the reference's box lies in the returned box, whatever the rounding).
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 #include <cmath>
 #include <limits>
@@ -14,26 +13,6 @@
 #include "boxwood/geometry/triangle.h"
 
 namespace boxwood::bvh {
-
-/// The next float towards -inf / +inf of a finite f (bit steps; std::nextafter is a libm call
-/// and this runs for every reference chopped at every plane).
-inline float next_float_down(float f) {
-    if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
-    const auto bits = std::bit_cast<std::uint32_t>(f);
-    return std::bit_cast<float>(f > 0.0f ? bits - 1 : bits + 1);
-}
-inline float next_float_up(float f) { return -next_float_down(-f); }
-
-/// The largest float <= x (x finite, within float range).
-inline float float_at_or_below(double x) {
-    const float f = float(x);
-    return double(f) > x ? next_float_down(f) : f;
-}
-/// The smallest float >= x (x finite, within float range).
-inline float float_at_or_above(double x) {
-    const float f = float(x);
-    return double(f) < x ? next_float_up(f) : f;
-}
 
 /// Box intersection; empty (BBox{}) when the boxes do not overlap.
 inline BBox intersect_boxes(const BBox& a, const BBox& b) {
@@ -47,11 +26,17 @@ inline BBox intersect_boxes(const BBox& a, const BBox& b) {
 ///
 /// Why it is conservative: the triangle's part on one side of the plane is a convex polygon
 /// whose corners are the triangle's vertices on that side and the points where its edges cross
-/// the plane. A crossing lies exactly on the plane (its `axis` coordinate is pos) and, on the
-/// other axes, is computed in double, padded by far more than the few double roundings it took
-/// and rounded outwards to float, then clamped to the edge's own float range (which contains the
-/// exact point). The bounds of those corners contain the side's part of the whole triangle;
-/// intersecting with `box` (which contains the reference's part) keeps that true for the part.
+/// the plane. A crossing lies exactly on the plane (its `axis` coordinate is pos); on the other
+/// axes it is computed in float as a + s (b - a), s = (pos - a_axis) / (b_axis - a_axis). That
+/// takes six roundings, each within 2^-24 of a value no larger than S = |a_k| + |b_k| (|s| <= 1),
+/// so the result is within 8 * 2^-24 S of the exact point, plus a few subnormal steps. It is
+/// padded by 2^-20 S + FLT_MIN, twice that, so the padded bounds' own rounding keeps them outside
+/// the point; then clamped to the edge's own range (which contains the exact point). Where the
+/// operands could overflow (coordinates near FLT_MAX), the edge's range itself is used.
+/// The bounds of those corners contain the side's part of the whole triangle; intersecting with
+/// `box` (which contains the reference's part) keeps that true for the part. (A double version
+/// with outward rounding to float built the diorama's sbvh 1.9x slower, for boxes a few float
+/// steps tighter.)
 inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& box, int axis, float pos) {
     BBox left, right;
     const Vec3 v[3] = {tri.p0, tri.p1, tri.p2};
@@ -63,19 +48,20 @@ inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& bo
         if (va >= pos) right.extend(a);
         if ((va < pos && vb > pos) || (va > pos && vb < pos)) {
             // (pos - va) / (vb - va) is in (0, 1); the crossing is a + s (b - a).
-            const double s = (double(pos) - double(va)) / (double(vb) - double(va));
+            const float d = vb - va, s = (pos - va) / d;
             Vec3 lo, hi;
             for (int k = 0; k < 3; ++k) {
                 if (k == axis) {
                     lo[k] = hi[k] = pos;
                     continue;
                 }
-                const double ak = a[k], bk = b[k];
-                const double x = ak + s * (bk - ak);
-                // A handful of roundings, each within 2^-53 of values no larger than |a|+|b|.
-                const double pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-45;
-                lo[k] = std::max(float_at_or_below(x - pad), std::min(a[k], b[k]));
-                hi[k] = std::min(float_at_or_above(x + pad), std::max(a[k], b[k]));
+                const float ak = a[k], bk = b[k], low = std::min(ak, bk), high = std::max(ak, bk);
+                const float pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-20f + std::numeric_limits<float>::min();
+                // With d and pad finite, every intermediate is finite (|bk - ak| <= |ak| + |bk|).
+                const bool bounded = std::isfinite(d) && std::isfinite(pad);
+                const float x = ak + s * (bk - ak), below = x - pad, above = x + pad;
+                lo[k] = bounded && below >= low ? below : low;
+                hi[k] = bounded && above <= high ? above : high;
             }
             left.extend(lo).extend(hi);
             right.extend(lo).extend(hi);
