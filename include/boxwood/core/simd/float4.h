@@ -54,6 +54,12 @@ inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
     _mm_store_si128(reinterpret_cast<__m128i*>(tmp), i);
     out[0] = tmp[0], out[1] = tmp[1], out[2] = tmp[2];
 }
+/// Bit k set where lane k, truncated to int as to_clamped_int3 truncates it, is below `bound`
+/// (lanes that do not fit an int truncate to INT_MIN, so they are below).
+inline unsigned truncated_below(Float4 a, int bound) {
+    const __m128i i = _mm_cvttps_epi32(a.v);
+    return unsigned(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(i, _mm_set1_epi32(bound)))));
+}
 #else
 #define BOXWOOD_FLOAT4_LANEWISE(name, expr)                                           \
     inline Float4 name(Float4 a, Float4 b) {                                          \
@@ -70,6 +76,15 @@ BOXWOOD_FLOAT4_LANEWISE(max, b.v[k] > a.v[k] ? b.v[k] : a.v[k])
 inline Float4 zero_lane3(Float4 a) { return {a.v[0], a.v[1], a.v[2], 0.0f}; }
 inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
     for (int k = 0; k < 3; ++k) out[k] = std::clamp(int(a.v[k]), lo, hi);
+}
+inline unsigned truncated_below(Float4 a, int bound) {
+    unsigned mask = 0;
+    for (int k = 0; k < 4; ++k) {
+        const float x = a.v[k];
+        const bool fits = x > -2147483648.0f && x < 2147483648.0f;  // else SSE's INT_MIN
+        mask |= unsigned(!fits || int(x) < bound) << k;
+    }
+    return mask;
 }
 #endif
 

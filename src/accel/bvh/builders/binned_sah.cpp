@@ -94,11 +94,10 @@ struct BinMapping {
     Float4 scale;  ///< bins / extent per axis (slightly less), 0 where the extent is 0
     int bins;
     void map(Float4 c, int out[3]) const { simd::to_clamped_int3((c - lo) * scale, 0, bins - 1, out); }
-    int map(Float4 c, int axis) const {
-        int b[3];
-        map(c, b);
-        return b[axis];
-    }
+    /// Whether map(c)[axis] < bin, for 1 <= bin < bins: the clamp to [0, bins - 1] cannot change
+    /// that comparison, so it is left out, and so is the store of the three bins (the partition
+    /// asks this of every primitive).
+    bool below(Float4 c, int axis, int bin) const { return (simd::truncated_below((c - lo) * scale, bin) >> axis) & 1u; }
 };
 
 /// Node slots of one subtree built by one thread, taken from the shared counter a chunk at a
@@ -166,41 +165,49 @@ private:
                                     std::pair<Box4, Box4>{}, body, join);
     }
 
+    static void bin_one(const PrimRef& ref, const BinMapping& map, Binning& into) {
+        const Float4 lo = ref.lo();
+        int b[3];
+        map.map((lo + ref.hi) * Float4(0.5f), b);
+        for (int a = 0; a < 3; ++a) {
+            into.box[a][b[a]].extend(lo, ref.hi);
+            into.count[a][b[a]]++;
+        }
+    }
+
+    /// Bins refs_[begin, end) into `acc`, every other primitive through a second set of bins:
+    /// neighbouring primitives often fall into the same bins, and each update of a bin's box and
+    /// count then waits for the previous one's store; two sets halve that chain. The counts and
+    /// the bins' bounds are the same up to the sign of a zero bound (min and max return their
+    /// second operand on ties), which the sweep's areas do not see: the same splits and trees.
+    /// Not inlined, so the second set's 27 KB live only while it runs, not in find_split's frame
+    /// while it waits in a parallel binning.
+    [[gnu::noinline]] void bin_two_sets(Binning& acc, const BinMapping& map, std::uint32_t begin,
+                                        std::uint32_t end) const {
+        Binning second;
+        second.reset(acc.bins);
+        std::uint32_t i = begin;
+        for (; i + 1 < end; i += 2) {
+            const PrimRef &p = refs_[i], &q = refs_[i + 1];
+            const Float4 p_lo = p.lo(), q_lo = q.lo();
+            int pb[3], qb[3];
+            map.map((p_lo + p.hi) * Float4(0.5f), pb);
+            map.map((q_lo + q.hi) * Float4(0.5f), qb);
+            for (int a = 0; a < 3; ++a) {  // interleaved by hand: gcc keeps the stores' order
+                acc.box[a][pb[a]].extend(p_lo, p.hi);
+                acc.count[a][pb[a]]++;
+                second.box[a][qb[a]].extend(q_lo, q.hi);
+                second.count[a][qb[a]]++;
+            }
+        }
+        if (i < end) bin_one(refs_[i], map, acc);
+        acc.merge(second);
+    }
+
     void fill_bins(Binning& binning, const BinMapping& map, std::uint32_t begin, std::uint32_t end) const {
-        auto bin_one = [&](const PrimRef& ref, Binning& into) {
-            const Float4 lo = ref.lo();
-            int b[3];
-            map.map((lo + ref.hi) * Float4(0.5f), b);
-            for (int a = 0; a < 3; ++a) {
-                into.box[a][b[a]].extend(lo, ref.hi);
-                into.count[a][b[a]]++;
-            }
-        };
         auto body = [&](const tbb::blocked_range<std::uint32_t>& r, Binning& acc) {
-            std::uint32_t i = r.begin();
-            if (r.size() >= two_set_min) {
-                // Neighbouring primitives often fall into the same bins, and each update of a
-                // bin's box and count then waits for the previous one's store. Every other
-                // primitive goes into a second set of bins, merged at the end: half the chain.
-                // Min, max and sums of counts do not depend on the order: the same bins.
-                Binning second;
-                second.reset(acc.bins);
-                for (; i + 1 < r.end(); i += 2) {
-                    const PrimRef &p = refs_[i], &q = refs_[i + 1];
-                    const Float4 p_lo = p.lo(), q_lo = q.lo();
-                    int pb[3], qb[3];
-                    map.map((p_lo + p.hi) * Float4(0.5f), pb);
-                    map.map((q_lo + q.hi) * Float4(0.5f), qb);
-                    for (int a = 0; a < 3; ++a) {  // interleaved by hand: gcc keeps the stores' order
-                        acc.box[a][pb[a]].extend(p_lo, p.hi);
-                        acc.count[a][pb[a]]++;
-                        second.box[a][qb[a]].extend(q_lo, q.hi);
-                        second.count[a][qb[a]]++;
-                    }
-                }
-                acc.merge(second);
-            }
-            for (; i != r.end(); ++i) bin_one(refs_[i], acc);
+            if (r.size() >= two_set_min) return bin_two_sets(acc, map, r.begin(), r.end());
+            for (std::uint32_t i = r.begin(); i != r.end(); ++i) bin_one(refs_[i], map, acc);
         };
         if (end - begin < parallel_binning_threshold) {
             body(tbb::blocked_range<std::uint32_t>(begin, end), binning);
@@ -399,7 +406,7 @@ private:
             axis = best.axis;
             const int split_bin = best.bin;
             mid = partition_with_bounds(
-                begin, end, [&](const PrimRef& r) { return map.map(r.centroid(), axis) < split_bin; }, child_box,
+                begin, end, [&](const PrimRef& r) { return map.below(r.centroid(), axis, split_bin); }, child_box,
                 child_centroids);
             bounds_known = true;
         } else {
