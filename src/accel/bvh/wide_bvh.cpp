@@ -360,7 +360,7 @@ private:
                 // The triangles are read in leaf order, scattered over the input: their loads
                 // miss, and a block's work is too long for many to overlap. Prefetching both
                 // lines of each triangle eight blocks ahead: the diorama built 2% faster.
-                if (at + prefetch_blocks < r.end()) {
+                if (at + prefetch_blocks < block_first_.size()) {
                     const std::uint32_t ahead = block_first_[at + prefetch_blocks];
                     for (std::uint32_t lane = 0; lane < block_lanes_[at + prefetch_blocks]; ++lane) {
                         const char* t = reinterpret_cast<const char*>(&input_[prims_[ahead + lane]]);

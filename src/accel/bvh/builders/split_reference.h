@@ -57,7 +57,8 @@ inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& bo
                 }
                 const float ak = a[k], bk = b[k], low = std::min(ak, bk), high = std::max(ak, bk);
                 const float pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-20f + std::numeric_limits<float>::min();
-                // With d and pad finite, every intermediate is finite (|bk - ak| <= |ak| + |bk|).
+                // With d and pad finite, x is finite (|bk - ak| <= |ak| + |bk|); x -+ pad may
+                // round to -+inf, which the comparisons below turn into the edge's bound.
                 const bool bounded = std::isfinite(d) && std::isfinite(pad);
                 const float x = ak + s * (bk - ak), below = x - pad, above = x + pad;
                 lo[k] = bounded && below >= low ? below : low;
