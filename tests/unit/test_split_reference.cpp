@@ -136,6 +136,65 @@ TEST(SplitReference, ChainsOfSplitsCoverTheTriangle) {
     EXPECT_GT(checked, 100000);
 }
 
+TEST(SplitReference, ChoppedPiecesCoverTheirSlabs) {
+    // chop_reference, as the spatial binning calls it: 16 planes over a box wider than the
+    // reference's, the reference's own bins from the planes, and every sampled point of the
+    // triangle inside the reference's box found in the piece of each slab that holds it.
+    std::mt19937 rng(14);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    long checked = 0;
+    for (const Triangle& tri : triangles(rng)) {
+        if (is_degenerate(tri)) continue;
+        const BBox tri_box = tri.bounds();
+        for (int axis = 0; axis < 3; ++axis) {
+            const double lo = tri_box.lo[axis], hi = tri_box.hi[axis], extent = hi - lo;
+            if (!(extent > 0)) continue;
+            // The reference's box: the triangle's, cut down on the axis (as a clipped reference's is).
+            BBox box = tri_box;
+            box.lo[axis] = float(lo + extent * 0.3 * u(rng));
+            box.hi[axis] = float(hi - extent * 0.3 * u(rng));
+            const int bins = 16;
+            float planes[bins + 1];
+            const double node_lo = lo - extent * 0.2, node_extent = extent * 1.4;
+            for (int b = 0; b <= bins; ++b) planes[b] = float(node_lo + node_extent * b / bins);
+            auto bin_of = [&](float x) {
+                int b = 0;
+                while (b + 1 < bins && x >= planes[b + 1]) ++b;
+                return b;
+            };
+            const int first = bin_of(box.lo[axis]), last = bin_of(box.hi[axis]);
+            BBox pieces[bins];
+            chop_reference(tri, box, axis, planes, first, last, pieces);
+            std::vector<Point> points;  // the vertices, the crossings of every plane, interior points
+            for (int k = first + 1; k <= last; ++k)
+                for (const Point& p : sample(tri, axis, planes[k], rng)) points.push_back(p);
+            if (first == last) points = sample(tri, axis, planes[first], rng);
+            for (const Point& p : points) {
+                if (!inside(box, p)) continue;
+                for (int b = first; b <= last; ++b) {
+                    const bool in_slab = (b == first || p[axis] >= planes[b]) && (b == last || p[axis] <= planes[b + 1]);
+                    if (!in_slab) continue;
+                    ++checked;
+                    EXPECT_TRUE(inside(pieces[b], p)) << "slab " << b << " of " << first << ".." << last << " loses ("
+                                                      << double(p[0]) << "," << double(p[1]) << "," << double(p[2])
+                                                      << ") on axis " << axis;
+                }
+            }
+            for (int b = first; b <= last; ++b) {
+                if (pieces[b].is_empty()) continue;
+                EXPECT_TRUE(box.contains(pieces[b]));
+                if (b > first) {
+                    EXPECT_GE(pieces[b].lo[axis], planes[b]);
+                }
+                if (b < last) {
+                    EXPECT_LE(pieces[b].hi[axis], planes[b + 1]);
+                }
+            }
+        }
+    }
+    EXPECT_GT(checked, 20000);
+}
+
 TEST(SplitReference, ConservativeAtTheEndsOfTheFloatRange) {
     // Coordinates near FLT_MAX (where a + s (b - a) would overflow, so the edge's range is
     // used), subnormal ones (where the pad's FLT_MIN covers the roundings), and both mixed.

@@ -179,13 +179,13 @@ private:
                 const int first = sb.bin(r.box.lo[a]), last = sb.bin(r.box.hi[a]);
                 acc.enter[first]++;
                 acc.leave[last]++;
-                BBox rest = r.box;
-                for (int b = first; b < last && !rest.is_empty(); ++b) {
-                    const auto [piece, remainder] = split_reference(triangle(r.prim), rest, a, sb.planes[b + 1]);
-                    acc.box[b].extend(piece);
-                    rest = remainder;
+                if (first == last) {
+                    acc.box[first].extend(r.box);
+                    continue;
                 }
-                acc.box[last].extend(rest);
+                BBox pieces[spatial_bins];
+                chop_reference(triangle(r.prim), r.box, a, sb.planes, first, last, pieces);
+                for (int b = first; b <= last; ++b) acc.box[b].extend(pieces[b]);
             }
             return acc;
         };

@@ -20,6 +20,31 @@ inline BBox intersect_boxes(const BBox& a, const BBox& b) {
     return out.is_empty() ? BBox{} : out;
 }
 
+/// The box of where edge ab crosses plane `axis` = pos (va = a[axis] and vb = b[axis] strictly on
+/// either side of pos), from `inv` = 1 / (vb - va) computed in float: the point's `axis`
+/// coordinate is pos; on the other axes it is a + s (b - a), s = (pos - va) * inv, padded and
+/// clamped so that the box holds the exact crossing (see split_reference).
+inline void crossing_bounds(const Vec3& a, const Vec3& b, int axis, float pos, float va, float inv, Vec3& lo,
+                            Vec3& hi) {
+    const float s = (pos - va) * inv;
+    for (int k = 0; k < 3; ++k) {
+        if (k == axis) {
+            lo[k] = hi[k] = pos;
+            continue;
+        }
+        const float ak = a[k], bk = b[k], low = std::min(ak, bk), high = std::max(ak, bk);
+        const float pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-20f + std::numeric_limits<float>::min();
+        // A normal inv (so vb - va neither overflowed nor left 1 / (vb - va) subnormal, which
+        // would lose its relative precision) and a finite pad keep x finite (|bk - ak| <=
+        // |ak| + |bk|) and within the bound; x -+ pad may round to -+inf, which the comparisons
+        // below turn into the edge's bound.
+        const bool bounded = std::isnormal(inv) && std::isfinite(pad);
+        const float x = ak + s * (bk - ak), below = x - pad, above = x + pad;
+        lo[k] = bounded && below >= low ? below : low;
+        hi[k] = bounded && above <= high ? above : high;
+    }
+}
+
 /// Splits the reference (tri, box) at plane `axis` = pos. `box` must contain the part of tri
 /// the reference stands for; the results contain that part's points with coordinate <= pos
 /// (first) and >= pos (second). Either may be empty when the part lies on one side only.
@@ -27,16 +52,16 @@ inline BBox intersect_boxes(const BBox& a, const BBox& b) {
 /// Why it is conservative: the triangle's part on one side of the plane is a convex polygon
 /// whose corners are the triangle's vertices on that side and the points where its edges cross
 /// the plane. A crossing lies exactly on the plane (its `axis` coordinate is pos); on the other
-/// axes it is computed in float as a + s (b - a), s = (pos - a_axis) / (b_axis - a_axis). That
-/// takes six roundings, each within 2^-24 of a value no larger than S = |a_k| + |b_k| (|s| <= 1),
-/// so the result is within 8 * 2^-24 S of the exact point, plus a few subnormal steps. It is
-/// padded by 2^-20 S + FLT_MIN, twice that, so the padded bounds' own rounding keeps them outside
-/// the point; then clamped to the edge's own range (which contains the exact point). Where the
-/// operands could overflow (coordinates near FLT_MAX), the edge's range itself is used.
-/// The bounds of those corners contain the side's part of the whole triangle; intersecting with
-/// `box` (which contains the reference's part) keeps that true for the part. (A double version
-/// with outward rounding to float built the diorama's sbvh 1.9x slower, for boxes a few float
-/// steps tighter.)
+/// axes it is computed in float as a + s (b - a), s = (pos - a_axis) * (1 / (b_axis - a_axis)).
+/// That takes seven roundings, each within 2^-24 of a value no larger than S = |a_k| + |b_k|
+/// (|s| <= 1), so the result is within 9 * 2^-24 S of the exact point, plus a few subnormal
+/// steps. It is padded by 2^-20 S + FLT_MIN, more than that and the padded bounds' own rounding,
+/// then clamped to the edge's own range (which contains the exact point). Where the operands
+/// could overflow (coordinates near FLT_MAX, or edges longer than 2^126 on `axis`), the edge's
+/// range itself is used. The bounds of
+/// those corners contain the side's part of the whole triangle; intersecting with `box` (which
+/// contains the reference's part) keeps that true for the part. (A double version with outward
+/// rounding to float built the diorama's sbvh 1.9x slower, for boxes a few float steps tighter.)
 inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& box, int axis, float pos) {
     BBox left, right;
     const Vec3 v[3] = {tri.p0, tri.p1, tri.p2};
@@ -47,28 +72,46 @@ inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& bo
         if (va <= pos) left.extend(a);
         if (va >= pos) right.extend(a);
         if ((va < pos && vb > pos) || (va > pos && vb < pos)) {
-            // (pos - va) / (vb - va) is in (0, 1); the crossing is a + s (b - a).
-            const float d = vb - va, s = (pos - va) / d;
             Vec3 lo, hi;
-            for (int k = 0; k < 3; ++k) {
-                if (k == axis) {
-                    lo[k] = hi[k] = pos;
-                    continue;
-                }
-                const float ak = a[k], bk = b[k], low = std::min(ak, bk), high = std::max(ak, bk);
-                const float pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-20f + std::numeric_limits<float>::min();
-                // With d and pad finite, x is finite (|bk - ak| <= |ak| + |bk|); x -+ pad may
-                // round to -+inf, which the comparisons below turn into the edge's bound.
-                const bool bounded = std::isfinite(d) && std::isfinite(pad);
-                const float x = ak + s * (bk - ak), below = x - pad, above = x + pad;
-                lo[k] = bounded && below >= low ? below : low;
-                hi[k] = bounded && above <= high ? above : high;
-            }
+            crossing_bounds(a, b, axis, pos, va, 1.0f / (vb - va), lo, hi);
             left.extend(lo).extend(hi);
             right.extend(lo).extend(hi);
         }
     }
     return {intersect_boxes(left, box), intersect_boxes(right, box)};
+}
+
+/// The reference (tri, box) chopped at the planes `planes[first + 1] .. planes[last]` (on
+/// `axis`, increasing): out[b] for first <= b <= last bounds the part of the reference between
+/// planes[b] and planes[b + 1], the outer two slabs open (below planes[first + 1], above
+/// planes[last]); empty where none lies there. Each slab's part is the convex polygon of the
+/// triangle's vertices in the (closed) slab and its edges' crossings of the slab's planes, so
+/// each box holds what split_reference would give at each plane in turn, made once per edge and
+/// plane (the spatial binning chops every straddling reference so).
+inline void chop_reference(const Triangle& tri, const BBox& box, int axis, const float* planes, int first, int last,
+                           BBox* out) {
+    for (int b = first; b <= last; ++b) out[b] = BBox{};
+    const Vec3 v[3] = {tri.p0, tri.p1, tri.p2};
+    for (const Vec3& p : v) {
+        const float x = p[axis];
+        for (int b = first; b <= last; ++b)
+            if ((b == first || x >= planes[b]) && (b == last || x <= planes[b + 1])) out[b].extend(p);
+    }
+    for (int i = 0; i < 3; ++i) {
+        const Vec3& a = v[i];
+        const Vec3& b = v[(i + 1) % 3];
+        const float va = a[axis], vb = b[axis], inv = 1.0f / (vb - va);
+        const float low = std::min(va, vb), high = std::max(va, vb);
+        for (int k = first + 1; k <= last; ++k) {
+            const float pos = planes[k];
+            if (!(low < pos && pos < high)) continue;
+            Vec3 lo, hi;
+            crossing_bounds(a, b, axis, pos, va, inv, lo, hi);
+            out[k - 1].extend(lo).extend(hi);
+            out[k].extend(lo).extend(hi);
+        }
+    }
+    for (int b = first; b <= last; ++b) out[b] = intersect_boxes(out[b], box);
 }
 
 }  // namespace boxwood::bvh
