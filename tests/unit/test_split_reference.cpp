@@ -197,14 +197,20 @@ TEST(SplitReference, ChoppedPiecesCoverTheirSlabs) {
 
 TEST(SplitReference, ConservativeAtTheEndsOfTheFloatRange) {
     // Coordinates near FLT_MAX (where a + s (b - a) would overflow, so the edge's range is
-    // used), subnormal ones (where the pad's FLT_MIN covers the roundings), and both mixed.
+    // used), subnormal ones (all three: edges too short for a normal reciprocal, so the edge's
+    // range again), both mixed, and triangles with one axis of ordinary size and two subnormal
+    // ones: cut across the ordinary axis, their crossings' subnormal coordinates need the pad's
+    // FLT_MIN.
     std::mt19937 rng(13);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     const float big = 0.9f * std::numeric_limits<float>::max(), sub = 1e-40f;
     long checked = 0;
-    for (int i = 0; i < 300; ++i) {
-        const float sa = i % 3 == 0 ? big : i % 3 == 1 ? sub : big, sb = i % 3 == 2 ? sub : sa;
-        auto vec = [&](float scale) { return Vec3{u(rng) * scale, u(rng) * scale, u(rng) * scale}; };
+    for (int i = 0; i < 400; ++i) {
+        const float sa = i % 4 == 0 ? big : i % 4 == 1 ? sub : big, sb = i % 4 == 2 ? sub : sa;
+        auto vec = [&](float scale) {
+            if (i % 4 == 3) return Vec3{u(rng), u(rng) * sub, u(rng) * sub};
+            return Vec3{u(rng) * scale, u(rng) * scale, u(rng) * scale};
+        };
         const Triangle tri{vec(sa), vec(sb), vec(sa)};
         const BBox box = tri.bounds();
         for (int axis = 0; axis < 3; ++axis) {

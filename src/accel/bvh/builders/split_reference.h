@@ -34,10 +34,11 @@ inline void crossing_bounds(const Vec3& a, const Vec3& b, int axis, float pos, f
         }
         const float ak = a[k], bk = b[k], low = std::min(ak, bk), high = std::max(ak, bk);
         const float pad = (std::fabs(ak) + std::fabs(bk)) * 0x1p-20f + std::numeric_limits<float>::min();
-        // A normal inv (so vb - va neither overflowed nor left 1 / (vb - va) subnormal, which
-        // would lose its relative precision) and a finite pad keep x finite (|bk - ak| <=
-        // |ak| + |bk|) and within the bound; x -+ pad may round to -+inf, which the comparisons
-        // below turn into the edge's bound.
+        // A normal inv (so vb - va neither overflowed nor was shorter than 2^-128, whose
+        // reciprocal is inf, nor left 1 / (vb - va) subnormal, which would lose its relative
+        // precision) and a finite pad keep x finite (|bk - ak| <= |ak| + |bk|) and within the
+        // bound; x -+ pad may round to -+inf, which the comparisons below turn into the edge's
+        // bound.
         const bool bounded = std::isnormal(inv) && std::isfinite(pad);
         const float x = ak + s * (bk - ak), below = x - pad, above = x + pad;
         lo[k] = bounded && below >= low ? below : low;
@@ -57,8 +58,8 @@ inline void crossing_bounds(const Vec3& a, const Vec3& b, int axis, float pos, f
 /// (|s| <= 1), so the result is within 9 * 2^-24 S of the exact point, plus a few subnormal
 /// steps. It is padded by 2^-20 S + FLT_MIN, more than that and the padded bounds' own rounding,
 /// then clamped to the edge's own range (which contains the exact point). Where the operands
-/// could overflow (coordinates near FLT_MAX, or edges longer than 2^126 on `axis`), the edge's
-/// range itself is used. The bounds of
+/// could overflow (coordinates near FLT_MAX, edges longer than 2^126 or shorter than 2^-128 on
+/// `axis`), the edge's range itself is used. The bounds of
 /// those corners contain the side's part of the whole triangle; intersecting with `box` (which
 /// contains the reference's part) keeps that true for the part. (A double version with outward
 /// rounding to float built the diorama's sbvh 1.9x slower, for boxes a few float steps tighter.)
