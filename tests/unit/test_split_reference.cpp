@@ -1,8 +1,9 @@
-// split_reference (the sbvh's clip of a triangle reference at a plane) must be conservative:
-// every point of the triangle on a side of the plane, inside the reference's box, lies in that
-// side's box. Checked with points computed in long double (64-bit mantissa, far finer than the
-// float boxes) on random, sliver, huge and tiny triangles, and on chains of splits as the
-// builder's binning makes them.
+// split_reference and chop_reference (the sbvh's clips of a triangle reference at planes) must
+// be conservative: every point of the triangle on a side of a plane (in a slab between planes),
+// inside the reference's box, lies in that side's (slab's) box. Checked with points computed in
+// long double (64-bit mantissa, far finer than the float boxes) on random, sliver, huge, tiny and
+// subnormal triangles, on chains of splits, and on chops as the builder's spatial binning makes
+// them.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -116,7 +117,9 @@ TEST(SplitReference, ConservativeAtRandomPlanes) {
 }
 
 TEST(SplitReference, ChainsOfSplitsCoverTheTriangle) {
-    // As the spatial binning does: chop at consecutive planes, each time splitting the rest.
+    // Split at consecutive planes, each time splitting the rest: references clipped again and
+    // again, as a deep node's partition_spatial meets them (and as the binning chopped before
+    // chop_reference).
     std::mt19937 rng(12);
     long checked = 0;
     for (const Triangle& tri : triangles(rng)) {

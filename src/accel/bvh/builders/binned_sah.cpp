@@ -97,7 +97,9 @@ struct BinMapping {
     /// Whether map(c)[axis] < bin, for 1 <= bin < bins: the clamp to [0, bins - 1] cannot change
     /// that comparison, so it is left out, and so is the store of the three bins (the partition
     /// asks this of every primitive).
-    bool below(Float4 c, int axis, int bin) const { return (simd::truncated_below((c - lo) * scale, bin) >> axis) & 1u; }
+    bool below(Float4 c, int axis, int bin) const {
+        return (simd::truncated_below((c - lo) * scale, bin) >> axis) & 1u;
+    }
 };
 
 /// Node slots of one subtree built by one thread, taken from the shared counter a chunk at a

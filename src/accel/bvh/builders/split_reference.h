@@ -1,8 +1,8 @@
 #pragma once
 /// \file split_reference.h
-/// Splitting one triangle reference at an axis-aligned plane, for spatial-split builders: the
-/// bounds of the triangle's part on each side, conservative (every point of the triangle on
-/// that side and inside the reference's box lies in the returned box, whatever the rounding).
+/// Chopping one triangle reference at axis-aligned planes, for spatial-split builders: the
+/// bounds of the triangle's part between each pair of planes, conservative (every point of the
+/// triangle there and inside the reference's box lies in the returned box, whatever the rounding).
 #include <algorithm>
 #include <cstdint>
 #include <cmath>
@@ -21,9 +21,16 @@ inline BBox intersect_boxes(const BBox& a, const BBox& b) {
 }
 
 /// The box of where edge ab crosses plane `axis` = pos (va = a[axis] and vb = b[axis] strictly on
-/// either side of pos), from `inv` = 1 / (vb - va) computed in float: the point's `axis`
-/// coordinate is pos; on the other axes it is a + s (b - a), s = (pos - va) * inv, padded and
-/// clamped so that the box holds the exact crossing (see split_reference).
+/// either side of pos), from `inv` = 1 / (vb - va) computed in float.
+///
+/// The point's `axis` coordinate is pos; on the other axes it is a + s (b - a), s = (pos - va) *
+/// inv. That takes seven roundings, each within 2^-24 of a value no larger than S = |a_k| + |b_k|
+/// (|s| <= 1), so the result is within 9 * 2^-24 S of the exact point, plus a few subnormal
+/// steps. It is padded by 2^-20 S + FLT_MIN, more than that and the padded bounds' own rounding,
+/// then clamped to the edge's own range (which contains the exact point). Where the operands
+/// could overflow (coordinates near FLT_MAX, edges longer than 2^126 or shorter than 2^-128 on
+/// `axis`), the edge's range itself is used. (A double version with outward rounding to float
+/// built the diorama's sbvh 1.9x slower, for boxes a few float steps tighter.)
 inline void crossing_bounds(const Vec3& a, const Vec3& b, int axis, float pos, float va, float inv, Vec3& lo,
                             Vec3& hi) {
     const float s = (pos - va) * inv;
@@ -46,49 +53,18 @@ inline void crossing_bounds(const Vec3& a, const Vec3& b, int axis, float pos, f
     }
 }
 
-/// Splits the reference (tri, box) at plane `axis` = pos. `box` must contain the part of tri
-/// the reference stands for; the results contain that part's points with coordinate <= pos
-/// (first) and >= pos (second). Either may be empty when the part lies on one side only.
-///
-/// Why it is conservative: the triangle's part on one side of the plane is a convex polygon
-/// whose corners are the triangle's vertices on that side and the points where its edges cross
-/// the plane. A crossing lies exactly on the plane (its `axis` coordinate is pos); on the other
-/// axes it is computed in float as a + s (b - a), s = (pos - a_axis) * (1 / (b_axis - a_axis)).
-/// That takes seven roundings, each within 2^-24 of a value no larger than S = |a_k| + |b_k|
-/// (|s| <= 1), so the result is within 9 * 2^-24 S of the exact point, plus a few subnormal
-/// steps. It is padded by 2^-20 S + FLT_MIN, more than that and the padded bounds' own rounding,
-/// then clamped to the edge's own range (which contains the exact point). Where the operands
-/// could overflow (coordinates near FLT_MAX, edges longer than 2^126 or shorter than 2^-128 on
-/// `axis`), the edge's range itself is used. The bounds of
-/// those corners contain the side's part of the whole triangle; intersecting with `box` (which
-/// contains the reference's part) keeps that true for the part. (A double version with outward
-/// rounding to float built the diorama's sbvh 1.9x slower, for boxes a few float steps tighter.)
-inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& box, int axis, float pos) {
-    BBox left, right;
-    const Vec3 v[3] = {tri.p0, tri.p1, tri.p2};
-    for (int i = 0; i < 3; ++i) {
-        const Vec3& a = v[i];
-        const Vec3& b = v[(i + 1) % 3];
-        const float va = a[axis], vb = b[axis];
-        if (va <= pos) left.extend(a);
-        if (va >= pos) right.extend(a);
-        if ((va < pos && vb > pos) || (va > pos && vb < pos)) {
-            Vec3 lo, hi;
-            crossing_bounds(a, b, axis, pos, va, 1.0f / (vb - va), lo, hi);
-            left.extend(lo).extend(hi);
-            right.extend(lo).extend(hi);
-        }
-    }
-    return {intersect_boxes(left, box), intersect_boxes(right, box)};
-}
-
 /// The reference (tri, box) chopped at the planes `planes[first + 1] .. planes[last]` (on
-/// `axis`, increasing): out[b] for first <= b <= last bounds the part of the reference between
-/// planes[b] and planes[b + 1], the outer two slabs open (below planes[first + 1], above
-/// planes[last]); empty where none lies there. Each slab's part is the convex polygon of the
-/// triangle's vertices in the (closed) slab and its edges' crossings of the slab's planes, so
-/// each box holds what split_reference would give at each plane in turn, made once per edge and
-/// plane (the spatial binning chops every straddling reference so).
+/// `axis`, increasing; no other entry of `planes` is read): out[b] for first <= b <= last bounds
+/// the part of the reference between planes[b] and planes[b + 1], the outer two slabs open
+/// (below planes[first + 1], above planes[last]); empty where none lies there. `box` must
+/// contain the part of tri the reference stands for. Each crossing is made once per edge and
+/// plane (the spatial binning chops every straddling reference at all its planes).
+///
+/// Why it is conservative: the triangle's part in a slab is a convex polygon whose corners are
+/// the triangle's vertices in the (closed) slab and the points where its edges cross the slab's
+/// planes, each held by its crossing_bounds() box. The bounds of those corners contain the
+/// slab's part of the whole triangle; intersecting with `box` (which contains the reference's
+/// part) keeps that true for the part.
 inline void chop_reference(const Triangle& tri, const BBox& box, int axis, const float* planes, int first, int last,
                            BBox* out) {
     for (int b = first; b <= last; ++b) out[b] = BBox{};
@@ -113,6 +89,16 @@ inline void chop_reference(const Triangle& tri, const BBox& box, int axis, const
         }
     }
     for (int b = first; b <= last; ++b) out[b] = intersect_boxes(out[b], box);
+}
+
+/// Splits the reference (tri, box) at plane `axis` = pos: chop_reference at that one plane. The
+/// results contain the part's points with coordinate <= pos (first) and >= pos (second); either
+/// may be empty when the part lies on one side only.
+inline std::pair<BBox, BBox> split_reference(const Triangle& tri, const BBox& box, int axis, float pos) {
+    const float planes[3] = {pos, pos, pos};  // only planes[1] is read
+    BBox sides[2];
+    chop_reference(tri, box, axis, planes, 0, 1, sides);
+    return {sides[0], sides[1]};
 }
 
 }  // namespace boxwood::bvh
