@@ -131,11 +131,17 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
 
     BuildTree tree;
     {
-        // The boxes live only while the builder runs (builders copy what they keep).
-        UninitVector<BBox> boxes(kept.size());  // written by the parallel loop, so its pages are too
-        parallel_each(kept.size(), [&](std::size_t i) { boxes[i] = triangles[kept[i]].bounds(); });
         BuildInput input;
-        input.boxes = boxes;
+        // The boxes live only while the builder runs (builders copy what they keep). Binned SAH
+        // makes each box from its triangle as it makes its reference, so it gets none: no array
+        // of 24 bytes a triangle whose fresh pages the kernel must zero, and one pass less
+        // (diorama and bunny builds 0.984-0.995x as long, the same trees; performance.md part 20).
+        UninitVector<BBox> boxes;
+        if (options.builder != "binned-sah") {
+            boxes.resize(kept.size());  // written by the parallel loop, so its pages are too
+            parallel_each(kept.size(), [&](std::size_t i) { boxes[i] = triangles[kept[i]].bounds(); });
+            input.boxes = boxes;
+        }
         input.leaf_size = options.leaf_size;
         input.bins = options.bins;
         input.traversal_cost = options.sah_traversal_cost;

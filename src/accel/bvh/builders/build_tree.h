@@ -1,8 +1,9 @@
 #pragma once
 /// \file build_tree.h
 /// The plain binary tree every BVH builder emits (the build layout), before flattening into
-/// 32-byte traversal nodes. Builders are geometry-agnostic: they see only primitive boxes, whose
-/// centres are the centroids (as in madmann91/bvh); only spatial splits see the triangles.
+/// 32-byte traversal nodes. Builders work on primitive boxes, whose centres are the centroids (as
+/// in madmann91/bvh); binned SAH makes the boxes from the triangles itself (no array of them), and
+/// spatial splits clip the triangles.
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -74,13 +75,15 @@ struct BuildTree {
 
 /// Inputs and knobs shared by the builders.
 struct BuildInput {
-    std::span<const BBox> boxes;  ///< one box per primitive; its centre is the centroid
+    /// One box per primitive; its centre is the centroid. Empty for binned SAH, which makes
+    /// primitive i's box, triangles[triangle_of[i]].bounds(), as it makes its reference.
+    std::span<const BBox> boxes;
     int leaf_size = 4;
     int bins = 32;
     float traversal_cost = 1.0f;
     float intersection_cost = 1.0f;
-    /// Spatial splits only (sbvh), which clip the geometry itself: primitive i is
-    /// triangles[triangle_of[i]].
+    /// Binned SAH (the boxes) and spatial splits (sbvh, which clip the geometry itself):
+    /// primitive i is triangles[triangle_of[i]].
     std::span<const Triangle> triangles;
     std::span<const std::uint32_t> triangle_of;
     float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
