@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
 #include "build_binary.h"
@@ -118,16 +120,27 @@ void parallel_each(std::size_t n, Body&& body) {
 
 BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOptions& options, bool keep_tree,
                               bool leaf_triangles) {
-    // Keep degenerate triangles out; remember each kept triangle's primitive id. The test is
-    // the costly part (double precision), so it runs in parallel; the compaction is one pass.
-    std::vector<std::uint32_t> kept;
-    {
-        std::vector<std::uint8_t> degenerate(triangles.size());
-        parallel_each(triangles.size(), [&](std::size_t i) { degenerate[i] = is_degenerate(triangles[i]); });
-        kept.reserve(triangles.size() - std::size_t(std::count(degenerate.begin(), degenerate.end(), 1)));
+    // Keep degenerate triangles out. The test is the costly part (double precision), so it runs
+    // in parallel. Most meshes have none: then primitive i is triangle i, with no list of the
+    // kept triangles (its fresh pages and serial compaction) and no mapping of ids below.
+    const std::size_t degenerate = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, triangles.size(), 1u << 14), std::size_t(0),
+        [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) n += is_degenerate(triangles[i]);
+            return n;
+        },
+        std::plus<>());
+    const bool every_triangle = degenerate == 0;
+    std::vector<std::uint32_t> kept;  // each kept triangle's primitive id, unless every_triangle
+    if (!every_triangle) {  // the test again, for the flags: only for meshes with degenerate triangles
+        std::vector<std::uint8_t> flags(triangles.size());
+        parallel_each(triangles.size(), [&](std::size_t i) { flags[i] = is_degenerate(triangles[i]); });
+        kept.reserve(triangles.size() - degenerate);
         for (std::size_t i = 0; i < triangles.size(); ++i)
-            if (!degenerate[i]) kept.push_back(std::uint32_t(i));
+            if (!flags[i]) kept.push_back(std::uint32_t(i));
     }
+    const std::size_t primitives = triangles.size() - degenerate;
+    auto primitive_id = [&](std::size_t i) { return every_triangle ? std::uint32_t(i) : kept[i]; };
 
     BuildTree tree;
     {
@@ -138,8 +151,8 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
         // (diorama and bunny builds 0.984-0.995x as long, the same trees; performance.md part 20).
         UninitVector<BBox> boxes;
         if (options.builder != "binned-sah") {
-            boxes.resize(kept.size());  // written by the parallel loop, so its pages are too
-            parallel_each(kept.size(), [&](std::size_t i) { boxes[i] = triangles[kept[i]].bounds(); });
+            boxes.resize(primitives);  // written by the parallel loop, so its pages are too
+            parallel_each(primitives, [&](std::size_t i) { boxes[i] = triangles[primitive_id(i)].bounds(); });
             input.boxes = boxes;
         }
         input.leaf_size = options.leaf_size;
@@ -148,6 +161,7 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
         input.intersection_cost = options.sah_intersection_cost;
         input.triangles = triangles;
         input.triangle_of = kept;
+        input.every_triangle = every_triangle;
         input.sbvh_budget = options.sbvh_budget;
         tree = run_builder(input, options.builder);
     }
@@ -166,17 +180,20 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     }
     const std::span<const std::uint32_t> leaf_order = keep ? std::span<const std::uint32_t>(tree.prim_order)
                                                            : std::span<const std::uint32_t>(flat.leaf_order);
-    out.prim_ids.resize(leaf_order.size());
-    if (leaf_triangles) out.triangles.resize(leaf_order.size());
-    parallel_each(leaf_order.size(), [&](std::size_t i) {
-        out.prim_ids[i] = kept[leaf_order[i]];
-        if (leaf_triangles) out.triangles[i] = triangles[out.prim_ids[i]];
-    });
+    const bool ids_in_place = every_triangle && keep;  // the leaf order is made of primitive ids
+    if (ids_in_place) out.prim_ids = std::move(tree.prim_order);
+    else out.prim_ids.resize(leaf_order.size());
+    if (leaf_triangles) out.triangles.resize(out.prim_ids.size());
+    if (!ids_in_place || leaf_triangles)
+        parallel_each(out.prim_ids.size(), [&](std::size_t i) {
+            if (!ids_in_place) out.prim_ids[i] = primitive_id(leaf_order[i]);
+            if (leaf_triangles) out.triangles[i] = triangles[out.prim_ids[i]];
+        });
     if (keep) {
         UninitVector<std::uint32_t>().swap(tree.prim_order);  // prim_ids now holds what the collapse needs
         out.tree = std::move(tree);
     }
-    out.degenerate = triangles.size() - kept.size();
+    out.degenerate = degenerate;
     if (options.builder == "sbvh") out.references = out.prim_ids.size();
     return out;
 }

@@ -126,15 +126,15 @@ public:
     BinnedBuilder(const BuildInput& in, BuildTree& tree) : in_(in), tree_(tree) {}
 
     void build() {
-        // Primitive i is triangle triangle_of[i]; its box is made here, straight into its
-        // reference (BuildInput::boxes is empty for this builder).
-        const std::size_t n = in_.triangle_of.size();
+        // Primitive i's box is made here, straight into its reference (BuildInput::boxes is
+        // empty for this builder).
+        const std::size_t n = in_.primitive_count();
         tree_.prim_order.resize(n);
         if (n == 0) return;
         refs_.resize(n);  // not written by resize: the parallel loop below touches the pages first
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1u << 14), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i)
-                refs_[i] = PrimRef(in_.triangles[in_.triangle_of[i]].bounds(), std::uint32_t(i));
+                refs_[i] = PrimRef(in_.triangle(i).bounds(), std::uint32_t(i));
         });
         // A full binary tree over n leaves has at most 2n-1 nodes. With chunked slots (NodeSlots)
         // some go unused: the root, 2 per parallel inner node and each serial subtree's budget

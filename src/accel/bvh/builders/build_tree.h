@@ -76,16 +76,20 @@ struct BuildTree {
 /// Inputs and knobs shared by the builders.
 struct BuildInput {
     /// One box per primitive; its centre is the centroid. Empty for binned SAH, which makes
-    /// primitive i's box, triangles[triangle_of[i]].bounds(), as it makes its reference.
+    /// primitive i's box, triangle(i).bounds(), as it makes its reference.
     std::span<const BBox> boxes;
     int leaf_size = 4;
     int bins = 32;
     float traversal_cost = 1.0f;
     float intersection_cost = 1.0f;
-    /// Binned SAH (the boxes) and spatial splits (sbvh, which clip the geometry itself):
-    /// primitive i is triangles[triangle_of[i]].
+    /// For binned SAH (the boxes) and spatial splits (sbvh, which clip the geometry itself):
+    /// primitive i is triangles[triangle_of[i]], or triangles[i] with every_triangle (none was
+    /// left out; triangle_of is then empty). See triangle().
     std::span<const Triangle> triangles;
     std::span<const std::uint32_t> triangle_of;
+    bool every_triangle = false;
+    std::size_t primitive_count() const { return every_triangle ? triangles.size() : triangle_of.size(); }
+    const Triangle& triangle(std::size_t i) const { return triangles[every_triangle ? i : triangle_of[i]]; }
     float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
 };
 

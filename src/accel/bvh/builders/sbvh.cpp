@@ -127,7 +127,7 @@ public:
     }
 
 private:
-    const Triangle& triangle(std::uint32_t prim) const { return in_.triangles[in_.triangle_of[prim]]; }
+    const Triangle& triangle(std::uint32_t prim) const { return in_.triangle(prim); }
 
     double cost(double node_area, double left_weighted, std::size_t count) const {
         if (node_area <= 0.0) return in_.traversal_cost + in_.intersection_cost * 0.5 * double(count);
