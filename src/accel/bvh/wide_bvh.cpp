@@ -112,11 +112,7 @@ public:
         }
         root_area_ = box_of(bin_[0]).surface_area();
         if (!std::isfinite(root_area_)) root_area_ = 0.0;
-        first_.resize(bin_.size());  // every entry is written by compute_costs before it is read
-        count_.resize(bin_.size());
-        cost_.resize(bin_.size() * W);
-        leaf_.resize(bin_.size());
-        sizes_.resize(bin_.size());
+        allocate_node_arrays(bin_.size());  // every entry is written by compute_costs before it is read
         compute_costs(0, 0);
         BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
@@ -267,7 +263,7 @@ private:
         std::uint64_t nodes, blocks, units;
     };
     struct Placed {
-        std::uint32_t blocks, units;  // no initialisers: sizes_ is sized without a zeroing pass
+        std::uint32_t blocks, units;  // no initialisers: sizes_ is left unwritten until count_sizes
     };
     Sizes count_sizes(std::uint32_t inner, int depth) {
         std::uint32_t kids[W];
@@ -399,13 +395,27 @@ private:
     static constexpr std::size_t cost_parallel_nodes = 8192;  ///< of binary trees this big
     static constexpr int parallel_depth = 16;             ///< place(): tasks only in the top levels...
     static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
-    bvh::UninitVector<std::uint32_t> first_, count_;  ///< per binary node: its subtree's triangles
-    bvh::UninitVector<float> cost_;                    ///< cost(n, slots), W per binary node
-    bvh::UninitVector<std::uint8_t> leaf_;             ///< as_leaf(n) per binary node
+    /// The per-binary-node arrays below share one allocation. Apart, all but cost_ were under
+    /// 2 MiB, so they took 4 KiB pages: about 290 page faults on the diorama, at 2.3 us each on
+    /// this machine. Together they fit in the huge pages cost_ took alone (performance.md part 20).
+    void allocate_node_arrays(std::size_t n) {
+        const std::size_t cost_bytes = n * W * sizeof(float), id_bytes = n * sizeof(std::uint32_t);
+        node_arrays_.resize(cost_bytes + 2 * id_bytes + n * sizeof(Placed) + n);
+        unsigned char* p = node_arrays_.data();  // storage for the arrays' implicit-lifetime elements
+        cost_ = reinterpret_cast<float*>(p);
+        first_ = reinterpret_cast<std::uint32_t*>(p += cost_bytes);
+        count_ = reinterpret_cast<std::uint32_t*>(p += id_bytes);
+        sizes_ = reinterpret_cast<Placed*>(p += id_bytes);
+        leaf_ = p + n * sizeof(Placed);
+    }
+    bvh::UninitVector<unsigned char> node_arrays_;
+    std::uint32_t *first_ = nullptr, *count_ = nullptr;  ///< per binary node: its subtree's triangles
+    float* cost_ = nullptr;                               ///< cost(n, slots), W per binary node
+    unsigned char* leaf_ = nullptr;                       ///< as_leaf(n) per binary node
+    Placed* sizes_ = nullptr;                             ///< per emitted binary node: its wide subtree
     bvh::UninitVector<std::uint32_t> block_first_;     ///< per block: its first triangle in leaf order
     bvh::UninitVector<std::uint8_t> block_lanes_;      ///< per block: its triangles (1..4)
     bvh::UninitVector<std::uint32_t> block_unit_;      ///< per block: its reference
-    bvh::UninitVector<Placed> sizes_;                  ///< per emitted binary node: its wide subtree
     double root_area_ = 0.0;
     std::size_t node_count_ = 0;
 };
