@@ -53,6 +53,7 @@ void check_wide_tree(const WideBvh& wide, const Bvh& binary) {
     const AccelStats st = wide.stats();
     const bool spatial = st.builder == "sbvh";
     EXPECT_EQ(st.references, binary.stats().references);
+    EXPECT_EQ(st.degenerate, binary.stats().degenerate);  // the wide build keeps the same triangles
     if (binary.nodes().empty()) {
         EXPECT_EQ(wide.node_count(), 0u);
         EXPECT_EQ(st.nodes, 0u);

@@ -1,6 +1,5 @@
 #include "boxwood/accel/bvh/bvh.h"
 
-#include <algorithm>
 #include <chrono>
 #include <functional>
 
@@ -122,7 +121,8 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
                               bool leaf_triangles) {
     // Keep degenerate triangles out. The test is the costly part (double precision), so it runs
     // in parallel. Most meshes have none: then primitive i is triangle i, with no list of the
-    // kept triangles (its fresh pages and serial compaction) and no mapping of ids below.
+    // kept triangles (its fresh pages and serial compaction), and a kept tree needs no id pass
+    // below.
     const std::size_t degenerate = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, triangles.size(), 1u << 14), std::size_t(0),
         [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <cstddef>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -112,7 +114,8 @@ public:
         }
         root_area_ = box_of(bin_[0]).surface_area();
         if (!std::isfinite(root_area_)) root_area_ = 0.0;
-        allocate_node_arrays(bin_.size());  // every entry is written by compute_costs before it is read
+        allocate_node_arrays(bin_.size());  // every entry is written before it is read: by
+        // compute_costs, and sizes_ (of the nodes placed as wide nodes) by count_sizes
         compute_costs(0, 0);
         BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
@@ -395,20 +398,44 @@ private:
     static constexpr std::size_t cost_parallel_nodes = 8192;  ///< of binary trees this big
     static constexpr int parallel_depth = 16;             ///< place(): tasks only in the top levels...
     static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
-    /// The per-binary-node arrays below share one allocation. Apart, all but cost_ were under
-    /// 2 MiB, so they took 4 KiB pages: about 290 page faults on the diorama, at 2.3 us each on
-    /// this machine. Together they fit in the huge pages cost_ took alone (performance.md part 20).
+    /// The per-binary-node arrays below share one allocation (4W + 17 bytes a node). Apart, all
+    /// but cost_ were under 2 MiB and took 4 KiB pages, about 2.3 us a fault on this machine
+    /// (about 290 faults on the diorama); together they reach 2 MiB from about 43k binary nodes
+    /// (some 64k triangles at W = 8) and take huge pages (performance.md part 20).
     void allocate_node_arrays(std::size_t n) {
+        static_assert(alignof(Placed) <= alignof(std::uint32_t) && alignof(float) <= alignof(std::uint32_t));
         const std::size_t cost_bytes = n * W * sizeof(float), id_bytes = n * sizeof(std::uint32_t);
-        node_arrays_.resize(cost_bytes + 2 * id_bytes + n * sizeof(Placed) + n);
-        unsigned char* p = node_arrays_.data();  // storage for the arrays' implicit-lifetime elements
-        cost_ = reinterpret_cast<float*>(p);
-        first_ = reinterpret_cast<std::uint32_t*>(p += cost_bytes);
-        count_ = reinterpret_cast<std::uint32_t*>(p += id_bytes);
-        sizes_ = reinterpret_cast<Placed*>(p += id_bytes);
-        leaf_ = p + n * sizeof(Placed);
+        std::byte* p = node_arrays_.allocate(cost_bytes + 2 * id_bytes + n * sizeof(Placed) + n);
+        // Raw storage from operator new (no element of it constructed), so the arrays' elements
+        // are its implicitly created objects (C++20 [intro.object]); launder names them.
+        cost_ = std::launder(reinterpret_cast<float*>(p));
+        first_ = std::launder(reinterpret_cast<std::uint32_t*>(p += cost_bytes));
+        count_ = std::launder(reinterpret_cast<std::uint32_t*>(p += id_bytes));
+        sizes_ = std::launder(reinterpret_cast<Placed*>(p += id_bytes));
+        leaf_ = std::launder(reinterpret_cast<unsigned char*>(p + n * sizeof(Placed)));
     }
-    bvh::UninitVector<unsigned char> node_arrays_;
+    /// One block from AlignedAllocator (64-byte aligned; from 2 MiB on huge pages), freed with
+    /// the collapser.
+    class RawBlock {
+    public:
+        RawBlock() = default;
+        RawBlock(const RawBlock&) = delete;
+        RawBlock& operator=(const RawBlock&) = delete;
+        ~RawBlock() {
+            if (data_) AlignedAllocator<std::byte, 64, false>().deallocate(data_, bytes_);
+        }
+        std::byte* allocate(std::size_t bytes) {
+            BOXWOOD_CHECK(data_ == nullptr);
+            data_ = AlignedAllocator<std::byte, 64, false>().allocate(bytes);
+            bytes_ = bytes;
+            return data_;
+        }
+
+    private:
+        std::byte* data_ = nullptr;
+        std::size_t bytes_ = 0;
+    };
+    RawBlock node_arrays_;
     std::uint32_t *first_ = nullptr, *count_ = nullptr;  ///< per binary node: its subtree's triangles
     float* cost_ = nullptr;                               ///< cost(n, slots), W per binary node
     unsigned char* leaf_ = nullptr;                       ///< as_leaf(n) per binary node

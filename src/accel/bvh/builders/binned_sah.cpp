@@ -126,8 +126,9 @@ public:
     BinnedBuilder(const BuildInput& in, BuildTree& tree) : in_(in), tree_(tree) {}
 
     void build() {
-        // Primitive i's box is made here, straight into its reference (BuildInput::boxes is
-        // empty for this builder).
+        // Primitive i's box is made here, straight into its reference: this builder takes no
+        // boxes (BuildInput::boxes), only the triangles.
+        BOXWOOD_CHECK(in_.boxes.empty());
         const std::size_t n = in_.primitive_count();
         tree_.prim_order.resize(n);
         if (n == 0) return;
