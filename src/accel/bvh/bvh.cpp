@@ -103,6 +103,12 @@ bvh::BuildTree run_builder(const bvh::BuildInput& input, const std::string& buil
     return bvh::build_binned_sah(input);
 }
 
+/// Whether `builder` (a name run_builder() takes) needs BuildInput::boxes: binned SAH makes each
+/// box from its triangle as it makes its reference, so it gets none (no array of 24 bytes a
+/// triangle whose fresh pages the kernel must zero, and one pass less: diorama and bunny builds
+/// 0.984-0.995x as long, the same trees; performance.md part 20).
+bool builder_takes_boxes(const std::string& builder) { return builder != "binned-sah"; }
+
 }  // namespace
 
 namespace bvh {
@@ -139,31 +145,26 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
         for (std::size_t i = 0; i < triangles.size(); ++i)
             if (!flags[i]) kept.push_back(std::uint32_t(i));
     }
-    const std::size_t primitives = triangles.size() - degenerate;
-    auto primitive_id = [&](std::size_t i) { return every_triangle ? std::uint32_t(i) : kept[i]; };
-
+    BuildInput input;  // its triangle_id() maps primitives to primitive ids below too
+    input.leaf_size = options.leaf_size;
+    input.bins = options.bins;
+    input.traversal_cost = options.sah_traversal_cost;
+    input.intersection_cost = options.sah_intersection_cost;
+    input.triangles = triangles;
+    input.triangle_of = kept;
+    input.every_triangle = every_triangle;
+    input.sbvh_budget = options.sbvh_budget;
     BuildTree tree;
     {
-        BuildInput input;
-        // The boxes live only while the builder runs (builders copy what they keep). Binned SAH
-        // makes each box from its triangle as it makes its reference, so it gets none: no array
-        // of 24 bytes a triangle whose fresh pages the kernel must zero, and one pass less
-        // (diorama and bunny builds 0.984-0.995x as long, the same trees; performance.md part 20).
+        // The boxes live only while the builder runs (builders copy what they keep).
         UninitVector<BBox> boxes;
-        if (options.builder != "binned-sah") {
-            boxes.resize(primitives);  // written by the parallel loop, so its pages are too
-            parallel_each(primitives, [&](std::size_t i) { boxes[i] = triangles[primitive_id(i)].bounds(); });
+        if (builder_takes_boxes(options.builder)) {
+            boxes.resize(input.primitive_count());  // written by the parallel loop, so its pages are too
+            parallel_each(boxes.size(), [&](std::size_t i) { boxes[i] = input.triangle(i).bounds(); });
             input.boxes = boxes;
         }
-        input.leaf_size = options.leaf_size;
-        input.bins = options.bins;
-        input.traversal_cost = options.sah_traversal_cost;
-        input.intersection_cost = options.sah_intersection_cost;
-        input.triangles = triangles;
-        input.triangle_of = kept;
-        input.every_triangle = every_triangle;
-        input.sbvh_budget = options.sbvh_budget;
         tree = run_builder(input, options.builder);
+        input.boxes = {};
     }
     BinaryBuild out;
     FlatTree flat;
@@ -186,7 +187,7 @@ BinaryBuild build_binary_here(std::span<const Triangle> triangles, const BuildOp
     if (leaf_triangles) out.triangles.resize(out.prim_ids.size());
     if (!ids_in_place || leaf_triangles)
         parallel_each(out.prim_ids.size(), [&](std::size_t i) {
-            if (!ids_in_place) out.prim_ids[i] = primitive_id(leaf_order[i]);
+            if (!ids_in_place) out.prim_ids[i] = input.triangle_id(leaf_order[i]);
             if (leaf_triangles) out.triangles[i] = triangles[out.prim_ids[i]];
         });
     if (keep) {

@@ -3,10 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
-#include <cstddef>
 #include <cstring>
 #include <limits>
-#include <new>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -114,10 +112,10 @@ public:
         }
         root_area_ = box_of(bin_[0]).surface_area();
         if (!std::isfinite(root_area_)) root_area_ = 0.0;
-        allocate_node_arrays(bin_.size());  // every entry is written before it is read: by
-        // compute_costs, and sizes_ (of the nodes placed as wide nodes) by count_sizes
+        node_.resize(bin_.size());  // every field is written before it is read: by compute_costs,
+        // and sizes (of the nodes placed as wide nodes) by count_sizes
         compute_costs(0, 0);
-        BOXWOOD_CHECK(first_[0] == 0 && count_[0] == prims_.size());  // the leaves cover the leaf order
+        BOXWOOD_CHECK(node_[0].first == 0 && node_[0].count == prims_.size());  // the leaves cover the leaf order
         const Sizes total = count_sizes(0, 0);
         // References are 32-bit unit indices: 64 GiB of nodes and blocks.
         if (total.units > std::numeric_limits<std::uint32_t>::max())
@@ -135,7 +133,7 @@ public:
 private:
     static constexpr float no_cost = std::numeric_limits<float>::infinity();
 
-    float& cost(std::uint32_t n, int slots) { return cost_[std::size_t(n) * W + std::size_t(slots - 1)]; }
+    float& cost(std::uint32_t n, int slots) { return node_[n].cost[slots - 1]; }
     /// Area relative to the root's, computed in double (float areas overflow for boxes near
     /// 1e19 and beyond, and costs of inf would make every choice a tie).
     float area(std::uint32_t n) const {
@@ -145,7 +143,7 @@ private:
 
     /// Subtree n as one leaf, its area relative to the root's being `rel_area` (area(n)).
     float leaf_cost(std::uint32_t n, float rel_area) const {
-        const std::uint32_t count = count_[n];
+        const std::uint32_t count = node_[n].count;
         if (count > costs_.max_leaf && !binary_leaf(n)) return no_cost;
         const float unit = blocks_ ? costs_.block * float((count + 3) / 4) : costs_.triangle * float(count);
         return rel_area * unit;
@@ -174,16 +172,16 @@ private:
         }
     }
     /// Whether subtree n becomes one leaf of its wide parent: decided once, in compute_costs.
-    bool as_leaf(std::uint32_t n) const { return leaf_[n] != 0; }
+    bool as_leaf(std::uint32_t n) const { return node_[n].leaf != 0; }
 
     /// Children before parents: subtree n's triangle range and cost(n, 1..W). In the top levels
     /// of a big tree the two subtrees run as parallel tasks; each writes only its own nodes'
     /// entries.
     void compute_costs(std::uint32_t n, int depth) {
         if (binary_leaf(n)) {
-            leaf_[n] = 1;
-            first_[n] = bin_[n].index;
-            count_[n] = bin_[n].count();
+            node_[n].leaf = 1;
+            node_[n].first = bin_[n].index;
+            node_[n].count = bin_[n].count();
             const float c = leaf_cost(n, area(n));
             for (int i = 1; i <= W; ++i) cost(n, i) = c;
             return;
@@ -197,14 +195,14 @@ private:
         }
         // Subtrees are contiguous in leaf order (flatten() lays them out so; builders with
         // leaves_in_order build them so): checked, as a wrong flag would mix up leaves.
-        BOXWOOD_CHECK(first_[r] == first_[l] + count_[l]);
-        first_[n] = first_[l];
-        count_[n] = count_[l] + count_[r];
+        BOXWOOD_CHECK(node_[r].first == node_[l].first + node_[l].count);
+        node_[n].first = node_[l].first;
+        node_[n].count = node_[l].count + node_[r].count;
         float split[W];  // split[s - 1] = distribute(n, s)
         distribute_all(n, split);
         const float rel_area = area(n);
         const float as_one_leaf = leaf_cost(n, rel_area), as_wide = rel_area * costs_.node + split[W - 1];
-        leaf_[n] = as_one_leaf <= as_wide;
+        node_[n].leaf = as_one_leaf <= as_wide;
         cost(n, 1) = std::min(as_one_leaf, as_wide);
         for (int i = 2; i <= W; ++i) cost(n, i) = std::min(cost(n, i - 1), split[i - 1]);
     }
@@ -252,21 +250,21 @@ private:
         gather(bin_[inner].index + 1, W - left_slots, kids, n);
         return n;
     }
-    std::uint32_t leaf_blocks(std::uint32_t b) const { return blocks_ ? (count_[b] + 3) / 4 : 0; }
-    /// Big subtrees run as parallel tasks (count_ is known once compute_costs has run).
+    std::uint32_t leaf_blocks(std::uint32_t b) const { return blocks_ ? (node_[b].count + 3) / 4 : 0; }
+    /// Big subtrees run as parallel tasks (a node's count is known once compute_costs has run).
     bool in_parallel(std::uint32_t inner, int depth) const {
-        return depth < parallel_depth && count_[inner] >= parallel_triangles;
+        return depth < parallel_depth && node_[inner].count >= parallel_triangles;
     }
 
     /// The wide subtree rooted at binary inner node `inner` (itself included): its nodes and
     /// blocks, and the units they take with their padding (a whole number of lines). Its blocks
-    /// and units are stored in sizes_ for place(), as 32 bits (they are at most the root's,
+    /// and units are stored in the node's sizes for place(), as 32 bits (they are at most the root's,
     /// which run() checks).
     struct Sizes {
         std::uint64_t nodes, blocks, units;
     };
     struct Placed {
-        std::uint32_t blocks, units;  // no initialisers: sizes_ is left unwritten until count_sizes
+        std::uint32_t blocks, units;  // no initialisers (NodeData)
     };
     Sizes count_sizes(std::uint32_t inner, int depth) {
         std::uint32_t kids[W];
@@ -287,7 +285,7 @@ private:
             s.blocks += below[k].blocks;
             s.units += below[k].units;
         }
-        sizes_[inner] = {std::uint32_t(s.blocks), std::uint32_t(s.units)};
+        node_[inner].sizes = {std::uint32_t(s.blocks), std::uint32_t(s.units)};
         return s;
     }
 
@@ -295,7 +293,7 @@ private:
     /// blocks right after it (blocks number `block` on, in slot order), then from the next line
     /// its inner children's subtrees: the depth-first order (parents before children, children
     /// in binary-tree order, a child's subtree before its next sibling) a one-by-one emission
-    /// gives, with offsets from sizes_.
+    /// gives, with offsets from the nodes' sizes.
     void place(std::uint32_t inner, std::uint32_t at, std::uint32_t block, int depth) {
         init_node(at);
         std::uint32_t kids[W], node_at[W], block_at[W];
@@ -305,7 +303,7 @@ private:
         for (int k = 0; k < n; ++k) {
             const std::uint32_t b = kids[k];
             if (!as_leaf(b)) continue;
-            set_child(at, k, b, leaf_ref(first_[b], count_[b], next_block, std::uint32_t(next_unit)), count_[b]);
+            set_child(at, k, b, leaf_ref(node_[b].first, node_[b].count, next_block, std::uint32_t(next_unit)), node_[b].count);
             next_block += leaf_blocks(b);
             next_unit += std::uint64_t(leaf_blocks(b)) * Out::block_units;
         }
@@ -315,8 +313,8 @@ private:
             if (as_leaf(b)) continue;
             node_at[k] = std::uint32_t(next_unit);
             block_at[k] = next_block;
-            next_unit += sizes_[b].units;
-            next_block += sizes_[b].blocks;
+            next_unit += node_[b].sizes.units;
+            next_block += node_[b].sizes.blocks;
             set_child(at, k, b, node_at[k], 0);
         }
         auto place_kid = [&](int k) {
@@ -398,48 +396,17 @@ private:
     static constexpr std::size_t cost_parallel_nodes = 8192;  ///< of binary trees this big
     static constexpr int parallel_depth = 16;             ///< place(): tasks only in the top levels...
     static constexpr std::uint32_t parallel_triangles = 4096;  ///< ...and for big subtrees (place)
-    /// The per-binary-node arrays below share one allocation (4W + 17 bytes a node). Apart, all
-    /// but cost_ were under 2 MiB and took 4 KiB pages, about 2.3 us a fault on this machine
-    /// (about 290 faults on the diorama); together they reach 2 MiB from about 43k binary nodes
-    /// (some 64k triangles at W = 8) and take huge pages (performance.md part 20).
-    void allocate_node_arrays(std::size_t n) {
-        static_assert(alignof(Placed) <= alignof(std::uint32_t) && alignof(float) <= alignof(std::uint32_t));
-        const std::size_t cost_bytes = n * W * sizeof(float), id_bytes = n * sizeof(std::uint32_t);
-        std::byte* p = node_arrays_.allocate(cost_bytes + 2 * id_bytes + n * sizeof(Placed) + n);
-        // Raw storage from operator new (no element of it constructed), so the arrays' elements
-        // are its implicitly created objects (C++20 [intro.object]); launder names them.
-        cost_ = std::launder(reinterpret_cast<float*>(p));
-        first_ = std::launder(reinterpret_cast<std::uint32_t*>(p += cost_bytes));
-        count_ = std::launder(reinterpret_cast<std::uint32_t*>(p += id_bytes));
-        sizes_ = std::launder(reinterpret_cast<Placed*>(p += id_bytes));
-        leaf_ = std::launder(reinterpret_cast<unsigned char*>(p + n * sizeof(Placed)));
-    }
-    /// One block from AlignedAllocator (64-byte aligned; from 2 MiB on huge pages), freed with
-    /// the collapser.
-    class RawBlock {
-    public:
-        RawBlock() = default;
-        RawBlock(const RawBlock&) = delete;
-        RawBlock& operator=(const RawBlock&) = delete;
-        ~RawBlock() {
-            if (data_) AlignedAllocator<std::byte, 64, false>().deallocate(data_, bytes_);
-        }
-        std::byte* allocate(std::size_t bytes) {
-            BOXWOOD_CHECK(data_ == nullptr);
-            data_ = AlignedAllocator<std::byte, 64, false>().allocate(bytes);
-            bytes_ = bytes;
-            return data_;
-        }
-
-    private:
-        std::byte* data_ = nullptr;
-        std::size_t bytes_ = 0;
+    /// Per binary node, in one record: one array rather than five, as apart all but the costs
+    /// were under 2 MiB and took 4 KiB pages, about 2.3 us a fault on this machine (some 290
+    /// faults on the diorama); together they reach 2 MiB from about 40k binary nodes (some 60k
+    /// triangles at W = 8) and take huge pages (performance.md part 20).
+    struct NodeData {  // no initialisers: node_ is sized without a zeroing pass
+        float cost[W];              ///< cost(n, slots) at slots - 1
+        std::uint32_t first, count;  ///< its subtree's triangles
+        Placed sizes;               ///< for a node placed as a wide node: its wide subtree
+        std::uint8_t leaf;          ///< as_leaf(n)
     };
-    RawBlock node_arrays_;
-    std::uint32_t *first_ = nullptr, *count_ = nullptr;  ///< per binary node: its subtree's triangles
-    float* cost_ = nullptr;                               ///< cost(n, slots), W per binary node
-    unsigned char* leaf_ = nullptr;                       ///< as_leaf(n) per binary node
-    Placed* sizes_ = nullptr;                             ///< per emitted binary node: its wide subtree
+    bvh::UninitVector<NodeData> node_;
     bvh::UninitVector<std::uint32_t> block_first_;     ///< per block: its first triangle in leaf order
     bvh::UninitVector<std::uint8_t> block_lanes_;      ///< per block: its triangles (1..4)
     bvh::UninitVector<std::uint32_t> block_unit_;      ///< per block: its reference

@@ -89,7 +89,9 @@ struct BuildInput {
     std::span<const std::uint32_t> triangle_of;
     bool every_triangle = false;
     std::size_t primitive_count() const { return every_triangle ? triangles.size() : triangle_of.size(); }
-    const Triangle& triangle(std::size_t i) const { return triangles[every_triangle ? i : triangle_of[i]]; }
+    /// Primitive i's index into triangles (its primitive id).
+    std::uint32_t triangle_id(std::size_t i) const { return every_triangle ? std::uint32_t(i) : triangle_of[i]; }
+    const Triangle& triangle(std::size_t i) const { return triangles[triangle_id(i)]; }
     float sbvh_budget = 1.3f;  ///< sbvh: at most this many references per primitive in all leaves
 };
 
