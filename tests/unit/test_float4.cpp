@@ -4,6 +4,7 @@
 // patterns (NaN, inf, huge and subnormal lanes among them) and values near the integers.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -40,6 +41,43 @@ TEST(Float4, TruncatedBelowAgreesWithTheClampedBins) {
         const Float4 a(pick(), pick(), pick(), 0.0f);
         expect_agrees(a, i % 3 == 0 ? 32 : i % 3 == 1 ? 5 : 256);
     }
+}
+
+bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
+
+TEST(Float4, LaneOperationsAsDocumented) {
+    // What the sbvh's SIMD boxes rely on to give BBox's bounds bit for bit: min and max return
+    // their second operand on ties and with a NaN (SSE's rule, which the scalar fallback copies),
+    // masks from ordered compares, select by mask, one lane's mask, and the empty-box test on
+    // lanes 0-2 only.
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    const Float4 a(0.0f, -0.0f, nan, 1.0f), b(-0.0f, 0.0f, 2.0f, nan);
+    const Float4 lo = min(a, b), hi = max(a, b);
+    EXPECT_TRUE(same_bits(lo[0], -0.0f) && same_bits(lo[1], 0.0f) && lo[2] == 2.0f && std::isnan(lo[3]));
+    EXPECT_TRUE(same_bits(hi[0], -0.0f) && same_bits(hi[1], 0.0f) && hi[2] == 2.0f && std::isnan(hi[3]));
+    EXPECT_EQ(min(Float4(1, 5, -3, 0), Float4(2, 4, -4, 0))[2], -4.0f);
+    EXPECT_EQ(max(Float4(1, 5, -3, 0), Float4(2, 4, -4, 0))[1], 5.0f);
+    const Float4 x = abs(Float4(-2.0f, -0.0f, -inf, nan));
+    EXPECT_TRUE(x[0] == 2.0f && same_bits(x[1], 0.0f) && x[2] == inf && std::isnan(x[3]));
+    const Float4 fin = finite(Float4(1e38f, -inf, nan, -1e-40f));
+    const Float4 ge = greater_equal(Float4(1, 1, nan, 0), Float4(1, 2, 0, -1));
+    const Float4 le = less_equal(Float4(1, 3, nan, 0), Float4(1, 2, 0, -1));
+    const Float4 one(1.0f), two(2.0f);
+    auto picks = [&](Float4 mask) {
+        const Float4 r = select(mask, one, two);
+        return std::array<bool, 4>{r[0] == 1.0f, r[1] == 1.0f, r[2] == 1.0f, r[3] == 1.0f};
+    };
+    EXPECT_EQ(picks(fin), (std::array<bool, 4>{true, false, false, true}));
+    EXPECT_EQ(picks(ge), (std::array<bool, 4>{true, false, false, true}));
+    EXPECT_EQ(picks(le), (std::array<bool, 4>{true, false, false, false}));
+    EXPECT_EQ(picks(ge & fin), (std::array<bool, 4>{true, false, false, true}));
+    for (int lane = 0; lane < 4; ++lane) {
+        const auto p = picks(lane_mask(lane));
+        for (int k = 0; k < 4; ++k) EXPECT_EQ(p[k], k == lane);
+    }
+    EXPECT_FALSE(any_greater3(Float4(1, 2, 3, 9), Float4(1, 2, 3, 0)));
+    EXPECT_TRUE(any_greater3(Float4(1, 2, 3.5f, 0), Float4(1, 2, 3, 0)));
+    EXPECT_FALSE(any_greater3(Float4(nan, 2, 3, 0), Float4(1, 2, 3, 0)));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 /// A 4-wide float vector: SSE where the compiler targets it, plain scalar code otherwise.
 /// The one place (with its siblings in core/simd/) where intrinsics appear.
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 
 #if defined(__SSE4_1__)
@@ -43,6 +44,20 @@ inline Float4 operator-(Float4 a, Float4 b) { return Float4(_mm_sub_ps(a.v, b.v)
 inline Float4 operator*(Float4 a, Float4 b) { return Float4(_mm_mul_ps(a.v, b.v)); }
 inline Float4 min(Float4 a, Float4 b) { return Float4(_mm_min_ps(a.v, b.v)); }
 inline Float4 max(Float4 a, Float4 b) { return Float4(_mm_max_ps(a.v, b.v)); }
+inline Float4 abs(Float4 a) { return Float4(_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)); }
+/// Lane masks (all bits set where true) and their use: ordered compares, false with a NaN.
+inline Float4 greater_equal(Float4 a, Float4 b) { return Float4(_mm_cmpge_ps(a.v, b.v)); }
+inline Float4 less_equal(Float4 a, Float4 b) { return Float4(_mm_cmple_ps(a.v, b.v)); }
+inline Float4 finite(Float4 a) { return Float4(_mm_cmplt_ps(abs(a).v, _mm_set1_ps(__builtin_inff()))); }
+inline Float4 operator&(Float4 a, Float4 b) { return Float4(_mm_and_ps(a.v, b.v)); }
+/// Lane k of `a` where lane k of `mask` is set, else of `b`.
+inline Float4 select(Float4 mask, Float4 a, Float4 b) { return Float4(_mm_blendv_ps(b.v, a.v, mask.v)); }
+/// The mask of lane `lane` alone (0 <= lane < 4).
+inline Float4 lane_mask(int lane) {
+    return Float4(_mm_castsi128_ps(_mm_cmpeq_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(lane))));
+}
+/// Whether a > b in any of the first three lanes.
+inline bool any_greater3(Float4 a, Float4 b) { return (_mm_movemask_ps(_mm_cmpgt_ps(a.v, b.v)) & 7) != 0; }
 /// `a` with lane 3 set to 0.0f (for records that keep an integer's bits in lane 3: arithmetic
 /// on them could meet denormals and their slow path).
 inline Float4 zero_lane3(Float4 a) { return Float4(_mm_blend_ps(a.v, _mm_setzero_ps(), 8)); }
@@ -70,9 +85,36 @@ inline unsigned truncated_below(Float4 a, int bound) {
 BOXWOOD_FLOAT4_LANEWISE(operator+, a.v[k] + b.v[k])
 BOXWOOD_FLOAT4_LANEWISE(operator-, a.v[k] - b.v[k])
 BOXWOOD_FLOAT4_LANEWISE(operator*, a.v[k] * b.v[k])
-BOXWOOD_FLOAT4_LANEWISE(min, b.v[k] < a.v[k] ? b.v[k] : a.v[k])
-BOXWOOD_FLOAT4_LANEWISE(max, b.v[k] > a.v[k] ? b.v[k] : a.v[k])
+// min and max as SSE's: the second operand on ties (+0 against -0) and with a NaN.
+BOXWOOD_FLOAT4_LANEWISE(min, a.v[k] < b.v[k] ? a.v[k] : b.v[k])
+BOXWOOD_FLOAT4_LANEWISE(max, a.v[k] > b.v[k] ? a.v[k] : b.v[k])
+/// Masks hold all bits set (true) or none in a lane.
+inline float mask_lane(bool t) { return std::bit_cast<float>(t ? 0xffffffffu : 0u); }
+BOXWOOD_FLOAT4_LANEWISE(greater_equal, mask_lane(a.v[k] >= b.v[k]))
+BOXWOOD_FLOAT4_LANEWISE(less_equal, mask_lane(a.v[k] <= b.v[k]))
+BOXWOOD_FLOAT4_LANEWISE(operator&, std::bit_cast<float>(std::bit_cast<std::uint32_t>(a.v[k]) & std::bit_cast<std::uint32_t>(b.v[k])))
 #undef BOXWOOD_FLOAT4_LANEWISE
+inline Float4 abs(Float4 a) {
+    Float4 r;
+    for (int k = 0; k < 4; ++k) r.v[k] = std::bit_cast<float>(std::bit_cast<std::uint32_t>(a.v[k]) & 0x7fffffffu);
+    return r;
+}
+inline Float4 finite(Float4 a) {
+    Float4 r;
+    for (int k = 0; k < 4; ++k) r.v[k] = mask_lane(abs(a).v[k] < __builtin_inff());
+    return r;
+}
+inline Float4 select(Float4 mask, Float4 a, Float4 b) {
+    Float4 r;
+    for (int k = 0; k < 4; ++k) r.v[k] = std::bit_cast<std::int32_t>(mask.v[k]) < 0 ? a.v[k] : b.v[k];
+    return r;
+}
+inline Float4 lane_mask(int lane) {
+    Float4 r;
+    for (int k = 0; k < 4; ++k) r.v[k] = mask_lane(k == lane);
+    return r;
+}
+inline bool any_greater3(Float4 a, Float4 b) { return a.v[0] > b.v[0] || a.v[1] > b.v[1] || a.v[2] > b.v[2]; }
 inline Float4 zero_lane3(Float4 a) { return {a.v[0], a.v[1], a.v[2], 0.0f}; }
 inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
     for (int k = 0; k < 3; ++k) out[k] = std::clamp(int(a.v[k]), lo, hi);
