@@ -6,6 +6,9 @@
 // them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -196,6 +199,63 @@ TEST(SplitReference, ChoppedPiecesCoverTheirSlabs) {
         }
     }
     EXPECT_GT(checked, 20000);
+}
+
+/// The same float bits (so +0 and -0 differ, and NaNs compare by their bits).
+bool same_bits(const BBox& a, const BBox& b) { return std::memcmp(&a, &b, sizeof(BBox)) == 0; }
+
+TEST(SplitReference, SimdChopIsTheScalarChopBitForBit) {
+    // chop_reference_simd, the spatial binning's fast twin, against chop_reference: the same boxes
+    // to the bit for every slab, on every kind of triangle above plus ones at the ends of the float
+    // range and with zeros of both signs, with planes over the box (as the binning places them),
+    // planes through the vertices, and references already cut down on the axis.
+    std::mt19937 rng(15);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), v(-1.0f, 1.0f);
+    std::vector<Triangle> tris = triangles(rng);
+    const float big = 0.9f * std::numeric_limits<float>::max(), sub = 1e-40f;
+    for (int i = 0; i < 200; ++i) {
+        const float scale = i % 3 == 0 ? big : i % 3 == 1 ? sub : 1.0f;
+        auto vec = [&] { return Vec3{v(rng) * scale, v(rng) * scale, i % 5 == 0 ? -0.0f : v(rng) * scale}; };
+        tris.push_back({vec(), vec(), vec()});
+    }
+    tris.push_back({{0.0f, -0.0f, 1.0f}, {-0.0f, 1.0f, 0.0f}, {1.0f, 0.0f, -0.0f}});
+    long compared = 0, nonempty = 0;
+    for (const Triangle& tri : tris) {
+        const BBox tri_box = tri.bounds();
+        for (int axis = 0; axis < 3; ++axis) {
+            const double lo = tri_box.lo[axis], hi = tri_box.hi[axis], extent = hi - lo;
+            if (!(extent > 0)) continue;
+            for (int variant = 0; variant < 3; ++variant) {
+                BBox box = tri_box;
+                if (variant == 1) {  // a clipped reference's box
+                    box.lo[axis] = float(lo + extent * 0.3 * u(rng));
+                    box.hi[axis] = float(hi - extent * 0.3 * u(rng));
+                }
+                const int bins = 16;
+                float planes[bins + 1];
+                const double node_lo = variant == 2 ? lo : lo - extent * 0.2 * u(rng);
+                const double node_extent = variant == 2 ? extent : (hi - node_lo) * (1 + 0.2 * u(rng));
+                for (int b = 0; b <= bins; ++b) planes[b] = float(node_lo + node_extent * b / bins);
+                if (variant == 2) planes[1 + int(u(rng) * 14)] = tri.p1[axis];  // a plane through a vertex
+                std::sort(planes, planes + bins + 1);
+                for (int first = 0; first < bins; first += 1 + int(u(rng) * 4)) {
+                    const int last = std::min(bins - 1, first + int(u(rng) * 6));
+                    BBox scalar[bins];
+                    SimdBox simd[bins];
+                    chop_reference(tri, box, axis, planes, first, last, scalar);
+                    chop_reference_simd(tri, SimdBox::of(box), axis, planes, first, last, simd);
+                    for (int b = first; b <= last; ++b) {
+                        ++compared;
+                        nonempty += !scalar[b].is_empty();
+                        EXPECT_TRUE(same_bits(simd[b].to_bbox(), scalar[b]))
+                            << "slab " << b << " of " << first << ".." << last << " on axis " << axis;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(compared, 50000);
+    EXPECT_GT(nonempty, 20000);
 }
 
 TEST(SplitReference, ConservativeAtTheEndsOfTheFloatRange) {

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <vector>
 
@@ -38,7 +39,10 @@ struct Ref {
     BBox box;
     std::uint32_t prim = 0;
     Vec3 centroid() const { return box.center(); }
+    /// The box as SIMD rows, each one load: hi's lane 3 reads `prim` (SimdBox ignores lane 3).
+    SimdBox simd_box() const { return {simd::Float4::load(&box.lo.x), simd::Float4::load(&box.hi.x)}; }
 };
+static_assert(offsetof(Ref, prim) == sizeof(BBox), "simd_box() reads prim as hi's lane 3");
 
 /// Half the surface area (the SAH only compares ratios), in double.
 double half_area(const BBox& b) { return 0.5 * b.surface_area(); }
@@ -94,7 +98,8 @@ struct SpatialBins {
 /// Spatial bins of one axis: the pieces' boxes, and how many references start (enter) and end
 /// (leave) in each bin.
 struct SpatialBinning {
-    BBox box[spatial_bins];
+    SimdBox box[spatial_bins];
+    SpatialBinning() { std::fill(box, box + spatial_bins, SimdBox::empty()); }
     std::uint32_t enter[spatial_bins] = {};
     std::uint32_t leave[spatial_bins] = {};
 };
@@ -138,13 +143,18 @@ private:
     [[gnu::noinline]] ObjectSplit find_object_split(const CentroidBins& cb, std::uint32_t begin, std::uint32_t end,
                                   double node_area) const {
         const int bins = cb.bins;
-        BBox box[3][max_bins];
-        std::uint32_t count[3][max_bins] = {};
+        // SIMD boxes, left uninitialised but for the bins in use (4 to 32 in most nodes, where
+        // BBox's initialisers would fill all max_bins of each axis).
+        SimdBox box[3][max_bins];
+        std::uint32_t count[3][max_bins];
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < bins; ++b) box[a][b] = SimdBox::empty(), count[a][b] = 0;
         for (std::uint32_t i = begin; i < end; ++i) {
             const Vec3 c = refs_[i].centroid();
+            const SimdBox r = refs_[i].simd_box();
             for (int a = 0; a < 3; ++a) {
                 const int b = cb.bin(c, a);
-                box[a][b].extend(refs_[i].box);
+                box[a][b].extend(r);
                 count[a][b]++;
             }
         }
@@ -152,21 +162,23 @@ private:
         const std::uint32_t total = end - begin;
         for (int a = 0; a < 3; ++a) {
             if (cb.scale[a] == 0.0f) continue;  // every centroid has the same coordinate
-            BBox suffix[max_bins];
+            double right_area[max_bins];  // the suffix boxes' areas; the best one's box is made below
             BBox acc;
-            for (int b = bins - 1; b > 0; --b) suffix[b] = acc.extend(box[a][b]);
+            for (int b = bins - 1; b > 0; --b) right_area[b] = half_area(acc.extend(box[a][b].to_bbox()));
             BBox prefix;
             std::uint32_t left_count = 0;
             for (int b = 1; b < bins; ++b) {
-                prefix.extend(box[a][b - 1]);
+                prefix.extend(box[a][b - 1].to_bbox());
                 left_count += count[a][b - 1];
                 if (left_count == 0 || left_count == total) continue;
-                const double c = cost(node_area,
-                                      half_area(prefix) * left_count + half_area(suffix[b]) * (total - left_count),
+                const double c = cost(node_area, half_area(prefix) * left_count + right_area[b] * (total - left_count),
                                       total);
-                if (c < best.cost) best = {a, b, c, prefix, suffix[b]};
+                if (c < best.cost) best = {a, b, c, prefix, {}};
             }
         }
+        // The best split's right box, unioned in the sweep's order (so the same box).
+        if (best.axis >= 0)
+            for (int b = bins - 1; b >= best.bin; --b) best.right.extend(box[best.axis][b].to_bbox());
         return best;
     }
 
@@ -174,17 +186,17 @@ private:
     /// and bins the pieces; large nodes in parallel (unions and sums: the same at any split).
     SpatialBinning bin_spatially(const SpatialBins& sb, int a, std::uint32_t begin, std::uint32_t end) const {
         auto body = [&](const tbb::blocked_range<std::uint32_t>& range, SpatialBinning acc) {
+            SimdBox pieces[spatial_bins];  // chop_reference_simd sets the ones it fills
             for (std::uint32_t i = range.begin(); i != range.end(); ++i) {
                 const Ref& r = refs_[i];
                 const int first = sb.bin(r.box.lo[a]), last = sb.bin(r.box.hi[a]);
                 acc.enter[first]++;
                 acc.leave[last]++;
                 if (first == last) {
-                    acc.box[first].extend(r.box);
+                    acc.box[first].extend(r.simd_box());
                     continue;
                 }
-                BBox pieces[spatial_bins];
-                chop_reference(triangle(r.prim), r.box, a, sb.planes, first, last, pieces);
+                chop_reference_simd(triangle(r.prim), r.simd_box(), a, sb.planes, first, last, pieces);
                 for (int b = first; b <= last; ++b) acc.box[b].extend(pieces[b]);
             }
             return acc;
@@ -212,11 +224,12 @@ private:
             if (!(node_box.hi[a] > node_box.lo[a])) continue;
             const SpatialBins sb(node_box, a, bins);
             const SpatialBinning binned = bin_spatially(sb, a, begin, end);
-            const BBox* box = binned.box;
+            BBox box[spatial_bins];
+            for (int b = 0; b < bins; ++b) box[b] = binned.box[b].to_bbox();
             const std::uint32_t* leave = binned.leave;
             const std::uint32_t* enter = binned.enter;
-            BBox suffix[max_bins];
-            std::uint32_t right_count[max_bins];
+            BBox suffix[spatial_bins];
+            std::uint32_t right_count[spatial_bins];
             BBox acc;
             std::uint32_t leaving = 0;
             for (int b = bins - 1; b > 0; --b) {

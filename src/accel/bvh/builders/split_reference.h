@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "boxwood/core/bbox.h"
+#include "boxwood/core/simd/float4.h"
 #include "boxwood/geometry/triangle.h"
 
 namespace boxwood::bvh {
@@ -89,6 +90,68 @@ inline void chop_reference(const Triangle& tri, const BBox& box, int axis, const
         }
     }
     for (int b = first; b <= last; ++b) out[b] = intersect_boxes(out[b], box);
+}
+
+/// A box as two SIMD rows, lanes 0-2 the axes (lane 3 carries nothing): the spatial binning's
+/// boxes. Its operations take BBox's minima and maxima operand for operand (simd::min and max
+/// return their second operand on ties, std::min and std::max their first), so its bounds are
+/// BBox's, bit for bit, even to the sign of a zero.
+struct SimdBox {
+    simd::Float4 lo, hi;
+    static SimdBox empty() {
+        return {simd::Float4(std::numeric_limits<float>::infinity()), simd::Float4(-std::numeric_limits<float>::infinity())};
+    }
+    static SimdBox of(const BBox& b) {
+        return {simd::Float4(b.lo.x, b.lo.y, b.lo.z, 0.0f), simd::Float4(b.hi.x, b.hi.y, b.hi.z, 0.0f)};
+    }
+    void extend(simd::Float4 p) { lo = min(p, lo), hi = max(p, hi); }  // BBox::extend(Vec3)
+    void extend(const SimdBox& b) { lo = min(b.lo, lo), hi = max(b.hi, hi); }  // BBox::extend(BBox)
+    bool is_empty() const { return simd::any_greater3(lo, hi); }
+    BBox to_bbox() const { return {{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}}; }
+};
+
+/// chop_reference on SIMD boxes, for the spatial binning, which chops every straddling
+/// reference at every plane it crosses: the same boxes bit for bit (each lane takes the scalar
+/// version's operations on its axis, in the same order; the crossing's coordinate on `axis` is
+/// the plane's, as there), which the tests check against chop_reference, its readable twin.
+inline void chop_reference_simd(const Triangle& tri, const SimdBox& box, int axis, const float* planes, int first,
+                                int last, SimdBox* out) {
+    using simd::Float4;
+    for (int b = first; b <= last; ++b) out[b] = SimdBox::empty();
+    const Vec3 v[3] = {tri.p0, tri.p1, tri.p2};
+    const Float4 p[3] = {Float4(v[0].x, v[0].y, v[0].z, 0.0f), Float4(v[1].x, v[1].y, v[1].z, 0.0f),
+                         Float4(v[2].x, v[2].y, v[2].z, 0.0f)};
+    for (int i = 0; i < 3; ++i) {
+        const float x = v[i][axis];
+        for (int b = first; b <= last; ++b)
+            if ((b == first || x >= planes[b]) && (b == last || x <= planes[b + 1])) out[b].extend(p[i]);
+    }
+    const Float4 on_axis = simd::lane_mask(axis);
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        const float va = v[i][axis], vb = v[j][axis], inv = 1.0f / (vb - va);
+        const float low = std::min(va, vb), high = std::max(va, vb);
+        // crossing_bounds() per lane: the edge's range, the pad and whether it bounds the point.
+        const Float4 a = p[i], b = p[j];
+        const Float4 edge_lo = min(b, a), edge_hi = max(b, a);  // std::min(ak, bk), std::max(ak, bk)
+        const Float4 pad = (abs(a) + abs(b)) * Float4(0x1p-20f) + Float4(std::numeric_limits<float>::min());
+        const Float4 bounded = std::isnormal(inv) ? simd::finite(pad) : Float4(0.0f);
+        const Float4 ab = b - a;
+        for (int k = first + 1; k <= last; ++k) {
+            const float pos = planes[k];
+            if (!(low < pos && pos < high)) continue;
+            const Float4 x = a + Float4((pos - va) * inv) * ab;
+            const Float4 below = x - pad, above = x + pad;
+            const Float4 lo = select(on_axis, Float4(pos), select(bounded & greater_equal(below, edge_lo), below, edge_lo));
+            const Float4 hi = select(on_axis, Float4(pos), select(bounded & less_equal(above, edge_hi), above, edge_hi));
+            out[k - 1].extend(lo), out[k - 1].extend(hi);
+            out[k].extend(lo), out[k].extend(hi);
+        }
+    }
+    for (int b = first; b <= last; ++b) {  // intersect_boxes(out[b], box)
+        const SimdBox clipped{max(box.lo, out[b].lo), min(box.hi, out[b].hi)};
+        out[b] = clipped.is_empty() ? SimdBox::empty() : clipped;
+    }
 }
 
 /// Splits the reference (tri, box) at plane `axis` = pos: chop_reference at that one plane. The
