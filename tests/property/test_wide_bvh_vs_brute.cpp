@@ -10,6 +10,7 @@
 #include <map>
 #include <string>
 #include <set>
+#include <thread>
 #include <tuple>
 
 #include "boxwood/accel/brute_force.h"
@@ -447,6 +448,30 @@ TEST(WideBvhOptions, DefaultIsWideWithTheFastestIsa) {
     recursive.kernel = TraversalKernel::recursive;  // auto width: the binary BVH
     EXPECT_EQ(resolve_bvh_width(recursive), 2);
     EXPECT_EQ(build_accel(cases()[0].triangles, recursive)->stats().width, 2);
+}
+
+TEST(WideBvhStats, TheTreeWalkRunsOnceOnFirstUseFromAnyThread) {
+    // stats() counts the tree's figures on its first call (not in the build): callers on several
+    // threads at once all get the walk's one result, the same as a later call's.
+    for (int width : {4, 8}) {
+        BuildOptions o;
+        o.width = width;
+        const WideBvh bvh(cases()[1].triangles, o);
+        std::vector<AccelStats> seen(4);
+        std::vector<std::thread> threads;
+        for (auto& st : seen) threads.emplace_back([&] { st = bvh.stats(); });
+        for (auto& t : threads) t.join();
+        const AccelStats later = bvh.stats();
+        EXPECT_GT(later.nodes, 1u);
+        EXPECT_GT(later.sah_cost, 0.0);
+        for (const AccelStats& st : seen) {
+            EXPECT_EQ(st.nodes, later.nodes);
+            EXPECT_EQ(st.leaves, later.leaves);
+            EXPECT_EQ(st.max_depth, later.max_depth);
+            EXPECT_EQ(st.sah_cost, later.sah_cost);
+            EXPECT_EQ(st.build_ms, later.build_ms);
+        }
+    }
 }
 
 TEST(WideBvhOptions, BadCombinationsAreRejected) {

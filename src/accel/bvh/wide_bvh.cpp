@@ -515,7 +515,6 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
             };
             if (!built.tree.nodes.empty()) run(built.tree.nodes);
             else run(built.nodes);
-            wide_tree_stats<W>(*this, stats_);
         });
         built.nodes = {};
         built.tree = {};
@@ -552,6 +551,15 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
         default: packet_ = bvh::packet_kernels_scalar(width_, options.triangle_test); break;
     }
     BOXWOOD_CHECK(packet_.intersect8 && packet_.occluded8 && packet_.intersect16 && packet_.occluded16);
+}
+
+AccelStats WideBvh::stats() const {
+    // The walk is the same at any thread count (wide_tree_stats), so it may run on the caller's.
+    std::call_once(*tree_stats_once_, [&] {
+        if (width_ == 4) wide_tree_stats<4>(*this, stats_);
+        else wide_tree_stats<8>(*this, stats_);
+    });
+    return stats_;
 }
 
 void WideBvh::intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const {

@@ -4,6 +4,8 @@
 /// whose child boxes are stored as structure-of-arrays, traversed by a scalar, AVX2 or AVX-512
 /// node test chosen at build time from BuildOptions::isa and the CPU's features.
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "boxwood/accel/accel.h"
@@ -57,7 +59,9 @@ public:
     Hit intersect_counted(const Ray& ray, TraversalCounters& counters) const override {
         return counted_fn_(*this, ray, counters);
     }
-    AccelStats stats() const override { return stats_; }
+    /// The tree's own figures (nodes, leaves, max_depth, sah_cost) take a walk over every node, so
+    /// they are counted on the first call, once, not in the build (build_ms).
+    AccelStats stats() const override;
     /// Packet traversal (8 lanes for up to 8 rays, else 16) with the BVH's triangle test.
     void intersect_packet(std::span<const Ray> rays, std::uint32_t active, std::span<Hit> hits) const override;
     std::uint32_t occluded_packet(std::span<const Ray> rays, std::uint32_t active) const override;
@@ -139,7 +143,9 @@ private:
     bool edge_blocks_ = false;
     int width_ = 8;
     SimdIsa isa_ = SimdIsa::scalar;
-    AccelStats stats_;
+    mutable AccelStats stats_;  ///< the tree's figures filled in by the first stats()
+    /// stats()'s walk, once: behind a pointer, so that WideBvh stays movable.
+    mutable std::unique_ptr<std::once_flag> tree_stats_once_ = std::make_unique<std::once_flag>();
     IntersectFn intersect_fn_ = nullptr;
     OccludedFn occluded_fn_ = nullptr;
     CountedFn counted_fn_ = nullptr;
