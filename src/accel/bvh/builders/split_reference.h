@@ -122,13 +122,22 @@ inline void chop_reference_simd(const Triangle& tri, const SimdBox& box, int axi
     const Float4 p[3] = {Float4(v[0].x, v[0].y, v[0].z, 0.0f), Float4(v[1].x, v[1].y, v[1].z, 0.0f),
                          Float4(v[2].x, v[2].y, v[2].z, 0.0f)};
     for (int i = 0; i < 3; ++i) {
+        // The slabs that hold the vertex, as the scalar loop's test picks them: with the planes in
+        // order, those b where (b == first || x >= planes[b]) && (b == last || x <= planes[b + 1])
+        // are one run of slabs, found by two scans rather than a test of every slab.
         const float x = v[i][axis];
-        for (int b = first; b <= last; ++b)
-            if ((b == first || x >= planes[b]) && (b == last || x <= planes[b + 1])) out[b].extend(p[i]);
+        int b = first;
+        while (b < last && !(x <= planes[b + 1])) ++b;
+        if (b != first && !(x >= planes[b])) continue;  // the run is empty
+        for (;;) {
+            out[b].extend(p[i]);
+            if (b == last || !(x >= planes[b + 1])) break;
+            ++b;
+        }
     }
     const Float4 on_axis = simd::lane_mask(axis);
     for (int i = 0; i < 3; ++i) {
-        const int j = (i + 1) % 3;
+        const int j = i == 2 ? 0 : i + 1;
         const float va = v[i][axis], vb = v[j][axis], inv = 1.0f / (vb - va);
         const float low = std::min(va, vb), high = std::max(va, vb);
         // crossing_bounds() per lane: the edge's range, the pad and whether it bounds the point.
@@ -137,9 +146,11 @@ inline void chop_reference_simd(const Triangle& tri, const SimdBox& box, int axi
         const Float4 pad = (abs(a) + abs(b)) * Float4(0x1p-20f) + Float4(std::numeric_limits<float>::min());
         const Float4 bounded = std::isnormal(inv) ? simd::finite(pad) : Float4(0.0f);
         const Float4 ab = b - a;
-        for (int k = first + 1; k <= last; ++k) {
+        // The planes strictly between low and high, in order: one run, as the planes are in order.
+        int k = first + 1;
+        while (k <= last && !(low < planes[k])) ++k;
+        for (; k <= last && planes[k] < high; ++k) {
             const float pos = planes[k];
-            if (!(low < pos && pos < high)) continue;
             const Float4 x = a + Float4((pos - va) * inv) * ab;
             const Float4 below = x - pad, above = x + pad;
             const Float4 lo = select(on_axis, Float4(pos), select(bounded & greater_equal(below, edge_lo), below, edge_lo));
