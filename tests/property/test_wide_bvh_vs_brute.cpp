@@ -10,6 +10,7 @@
 #include <map>
 #include <string>
 #include <set>
+#include <latch>
 #include <thread>
 #include <tuple>
 
@@ -450,16 +451,21 @@ TEST(WideBvhOptions, DefaultIsWideWithTheFastestIsa) {
     EXPECT_EQ(build_accel(cases()[0].triangles, recursive)->stats().width, 2);
 }
 
-TEST(WideBvhStats, TheTreeWalkRunsOnceOnFirstUseFromAnyThread) {
-    // stats() counts the tree's figures on its first call (not in the build): callers on several
-    // threads at once all get the walk's one result, the same as a later call's.
+TEST(WideBvhStats, CallersOnFourThreadsAtOnceAgree) {
+    // stats() counts the tree's figures on its first call (not in the build): callers on four
+    // threads released together all get the same figures, those of a later call. (That the
+    // figures are right, the structure test's own walk checks in check_wide_tree.)
     for (int width : {4, 8}) {
         BuildOptions o;
         o.width = width;
         const WideBvh bvh(cases()[1].triangles, o);
         std::vector<AccelStats> seen(4);
         std::vector<std::thread> threads;
-        for (auto& st : seen) threads.emplace_back([&] { st = bvh.stats(); });
+        std::latch start(4);
+        for (auto& st : seen) threads.emplace_back([&] {
+            start.arrive_and_wait();
+            st = bvh.stats();
+        });
         for (auto& t : threads) t.join();
         const AccelStats later = bvh.stats();
         EXPECT_GT(later.nodes, 1u);

@@ -218,7 +218,9 @@ TEST(SplitReference, SimdChopIsTheScalarChopBitForBit) {
         auto vec = [&] { return Vec3{v(rng) * scale, v(rng) * scale, i % 5 == 0 ? -0.0f : v(rng) * scale}; };
         tris.push_back({vec(), vec(), vec()});
     }
+    // Zeros of both signs at the low ends of the boxes and, mirrored, at the high ends.
     tris.push_back({{0.0f, -0.0f, 1.0f}, {-0.0f, 1.0f, 0.0f}, {1.0f, 0.0f, -0.0f}});
+    tris.push_back({{-0.0f, 0.0f, -1.0f}, {0.0f, -1.0f, -0.0f}, {-1.0f, -0.0f, 0.0f}});
     long compared = 0, nonempty = 0;
     for (const Triangle& tri : tris) {
         const BBox tri_box = tri.bounds();

@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include "boxwood/core/check.h"
 #include "boxwood/core/error.h"
@@ -500,6 +501,7 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
     prim_ids_ = std::move(built.prim_ids);
 
     edge_blocks_ = block_leaves_ && options.triangle_test == TriangleTest::moller_trumbore;
+    build_threads_ = options.threads;
     const CollapseCosts costs;
     // The collapse runs its big subtrees in parallel too, on the build's threads, and writes the
     // nodes straight into node_storage_.
@@ -554,10 +556,16 @@ WideBvh::WideBvh(std::span<const Triangle> triangles, const BuildOptions& option
 }
 
 AccelStats WideBvh::stats() const {
-    // The walk is the same at any thread count (wide_tree_stats), so it may run on the caller's.
+    if (!tree_stats_once_) return stats_;  // a moved-from tree
+    // On the build's threads, and isolated: a caller inside a TBB task waits on the walk's loop
+    // without picking up outer tasks, one of which could call stats() again and block on the flag.
     std::call_once(*tree_stats_once_, [&] {
-        if (width_ == 4) wide_tree_stats<4>(*this, stats_);
-        else wide_tree_stats<8>(*this, stats_);
+        bvh::run_on_threads(build_threads_, [&] {
+            tbb::this_task_arena::isolate([&] {
+                if (width_ == 4) wide_tree_stats<4>(*this, stats_);
+                else wide_tree_stats<8>(*this, stats_);
+            });
+        });
     });
     return stats_;
 }

@@ -144,6 +144,7 @@ private:
     int width_ = 8;
     SimdIsa isa_ = SimdIsa::scalar;
     mutable AccelStats stats_;  ///< the tree's figures filled in by the first stats()
+    int build_threads_ = 0;     ///< options.threads, for stats()'s walk
     /// stats()'s walk, once: behind a pointer, so that WideBvh stays movable.
     mutable std::unique_ptr<std::once_flag> tree_stats_once_ = std::make_unique<std::once_flag>();
     IntersectFn intersect_fn_ = nullptr;

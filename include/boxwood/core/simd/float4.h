@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 
 #if defined(__SSE4_1__)
 #include <smmintrin.h>
@@ -32,7 +34,12 @@ struct alignas(16) Float4 {
     Float4() = default;
     explicit Float4(float s) : v{s, s, s, s} {}
     Float4(float x, float y, float z, float w) : v{x, y, z, w} {}
-    static Float4 load(const float* p) { return {p[0], p[1], p[2], p[3]}; }
+    /// The 16 bytes at p, whatever they hold (as _mm_loadu_ps reads them).
+    static Float4 load(const float* p) {
+        Float4 r;
+        std::memcpy(r.v, p, sizeof r.v);
+        return r;
+    }
     void store(float* p) const { std::copy(v, v + 4, p); }
     float operator[](int i) const { return v[i]; }
 #endif
@@ -48,7 +55,9 @@ inline Float4 abs(Float4 a) { return Float4(_mm_andnot_ps(_mm_set1_ps(-0.0f), a.
 /// Lane masks (all bits set where true) and their use: ordered compares, false with a NaN.
 inline Float4 greater_equal(Float4 a, Float4 b) { return Float4(_mm_cmpge_ps(a.v, b.v)); }
 inline Float4 less_equal(Float4 a, Float4 b) { return Float4(_mm_cmple_ps(a.v, b.v)); }
-inline Float4 finite(Float4 a) { return Float4(_mm_cmplt_ps(abs(a).v, _mm_set1_ps(__builtin_inff()))); }
+inline Float4 finite(Float4 a) {
+    return Float4(_mm_cmplt_ps(abs(a).v, _mm_set1_ps(std::numeric_limits<float>::infinity())));
+}
 inline Float4 operator&(Float4 a, Float4 b) { return Float4(_mm_and_ps(a.v, b.v)); }
 /// Lane k of `a` where lane k of `mask` is set, else of `b`.
 inline Float4 select(Float4 mask, Float4 a, Float4 b) { return Float4(_mm_blendv_ps(b.v, a.v, mask.v)); }
@@ -101,7 +110,7 @@ inline Float4 abs(Float4 a) {
 }
 inline Float4 finite(Float4 a) {
     Float4 r;
-    for (int k = 0; k < 4; ++k) r.v[k] = mask_lane(abs(a).v[k] < __builtin_inff());
+    for (int k = 0; k < 4; ++k) r.v[k] = mask_lane(abs(a).v[k] < std::numeric_limits<float>::infinity());
     return r;
 }
 inline Float4 select(Float4 mask, Float4 a, Float4 b) {

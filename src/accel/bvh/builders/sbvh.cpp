@@ -39,7 +39,8 @@ struct Ref {
     BBox box;
     std::uint32_t prim = 0;
     Vec3 centroid() const { return box.center(); }
-    /// The box as SIMD rows, each one load: hi's lane 3 reads `prim` (SimdBox ignores lane 3).
+    /// The box as SIMD rows, each one load of 16 bytes: hi's lane 3 holds `prim`'s bits (SimdBox
+    /// ignores lane 3; Float4::load reads bytes, as _mm_loadu_ps does, or by memcpy).
     SimdBox simd_box() const { return {simd::Float4::load(&box.lo.x), simd::Float4::load(&box.hi.x)}; }
 };
 static_assert(offsetof(Ref, prim) == sizeof(BBox), "simd_box() reads prim as hi's lane 3");
