@@ -6,12 +6,15 @@
 /// with its BVHs: traversal touches nodes all over a big tree, and with 4 KiB pages nearly every
 /// node costs a TLB miss (Stanford dragon, 871k triangles, 1 thread: primary rays 7%, diffuse 10%
 /// faster with huge pages; the bunny and Sibenik, whose trees the TLB covers, unchanged). The
-/// advice is ignored where huge pages are off ("never").
+/// advice is ignored where huge pages are off ("never"). Such arrays are rounded up to whole
+/// 2 MiB pages, and freed ones are kept for the next array of the same size (block_cache.h).
 #include <algorithm>
 #include <cstddef>
 #include <new>
 #include <type_traits>
 #include <utility>
+
+#include "boxwood/core/block_cache.h"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -49,18 +52,33 @@ struct AlignedAllocator {
         } else ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
     T* allocate(std::size_t n) {
-        const std::size_t bytes = n * sizeof(T);
-        void* p = ::operator new(bytes, std::align_val_t(alignment_for(bytes)));
+        const std::size_t bytes = block_bytes(n);
+        const std::size_t alignment = alignment_for(bytes);
+        if (bytes >= huge_page_bytes)
+            if (void* kept = BlockCache::instance().take(bytes, alignment)) return static_cast<T*>(kept);
+        void* p = ::operator new(bytes, std::align_val_t(alignment));
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
         if (bytes >= huge_page_bytes) ::madvise(p, bytes, MADV_HUGEPAGE);  // advice: failure is harmless
 #endif
         return static_cast<T*>(p);
     }
-    void deallocate(T* p, std::size_t n) { ::operator delete(p, std::align_val_t(alignment_for(n * sizeof(T)))); }
+    void deallocate(T* p, std::size_t n) {
+        const std::size_t bytes = block_bytes(n);
+        const std::size_t alignment = alignment_for(bytes);
+        if (bytes >= huge_page_bytes && BlockCache::instance().keep(p, bytes, alignment)) return;
+        ::operator delete(p, std::align_val_t(alignment));
+    }
     template <typename U>
     bool operator==(const AlignedAllocator<U, Alignment, ValueInit>&) const { return true; }
 
 private:
+    /// The bytes behind n elements: arrays of 2 MiB or more take whole 2 MiB pages, so arrays of
+    /// nearly the same size share kept blocks (the tail past n elements is never touched).
+    static constexpr std::size_t block_bytes(std::size_t n) {
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes < huge_page_bytes) return bytes;
+        return (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
+    }
     /// The alignment of an allocation of `bytes` (the same in allocate and deallocate).
     static constexpr std::size_t alignment_for(std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
