@@ -8,9 +8,12 @@
 /// part 21). Embree's allocator keeps its memory in the same way.
 ///
 /// The limit is BOXWOOD_BLOCK_CACHE_MB megabytes (read once; default 256, 0 turns the cache
-/// off); the oldest blocks go first when it is reached. release_cached_blocks() frees them all.
+/// off); the oldest blocks go first when it is reached, and all of them when a request of another
+/// size comes (take()), so a single build peaks no higher than without the cache.
+/// release_cached_blocks() frees them all.
 /// Under AddressSanitizer the cache is off, so freed blocks stay poisoned.
 #include <cstddef>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -33,16 +36,26 @@ public:
     BlockCache& operator=(const BlockCache&) = delete;
     ~BlockCache() { release(); }
 
-    /// A kept block of exactly `bytes` and `alignment` (the newest one), or null.
+    /// A kept block of exactly `bytes` and `alignment` (the newest one), or null after freeing
+    /// every kept block. A request the cache cannot serve is not a repeat of an earlier build's, so
+    /// what it keeps is not about to be reused; freed before the new block is made, it leaves a
+    /// single build's peak memory where it is without the cache (the blocks one build frees while
+    /// it runs would otherwise stay on top of the ones it then makes).
     void* take(std::size_t bytes, std::size_t alignment) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        for (std::size_t i = blocks_.size(); i-- > 0;) {
-            if (blocks_[i].bytes != bytes || blocks_[i].alignment != alignment) continue;
-            void* p = blocks_[i].p;
-            blocks_.erase(blocks_.begin() + std::ptrdiff_t(i));
-            kept_ -= bytes;
-            return p;
+        std::vector<Block> all;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            for (std::size_t i = blocks_.size(); i-- > 0;) {
+                if (blocks_[i].bytes != bytes || blocks_[i].alignment != alignment) continue;
+                void* p = blocks_[i].p;
+                blocks_.erase(blocks_.begin() + std::ptrdiff_t(i));
+                kept_ -= bytes;
+                return p;
+            }
+            all.swap(blocks_);
+            kept_ = 0;
         }
+        free_all(all);
         return nullptr;
     }
 
@@ -61,7 +74,7 @@ public:
             blocks_.push_back({p, bytes, alignment});
             kept_ += bytes;
         }
-        for (const Block& b : evicted) ::operator delete(b.p, std::align_val_t(b.alignment));
+        free_all(evicted);
         return true;
     }
 
@@ -73,7 +86,7 @@ public:
             all.swap(blocks_);
             kept_ = 0;
         }
-        for (const Block& b : all) ::operator delete(b.p, std::align_val_t(b.alignment));
+        free_all(all);
     }
 
     std::size_t kept_bytes() {
@@ -88,6 +101,10 @@ private:
         std::size_t bytes, alignment;
     };
 
+    static void free_all(const std::vector<Block>& blocks) {
+        for (const Block& b : blocks) ::operator delete(b.p, std::align_val_t(b.alignment));
+    }
+
     static std::size_t limit_from_environment() {
 #if defined(__SANITIZE_ADDRESS__)
         return 0;
@@ -96,7 +113,11 @@ private:
         if (!mb || !*mb) return std::size_t(256) << 20;
         char* end = nullptr;
         const unsigned long long v = std::strtoull(mb, &end, 10);
-        if (*end != '\0' || v > (1ull << 24)) return std::size_t(256) << 20;  // not a number of MB: the default
+        if (*end != '\0' || v > (1ull << 24)) {
+            std::fprintf(stderr, "boxwood: BOXWOOD_BLOCK_CACHE_MB=%s is not a number of megabytes (0 to 16777216); "
+                                 "the block cache keeps its default, 256 MB\n", mb);
+            return std::size_t(256) << 20;
+        }
         return std::size_t(v) << 20;
 #endif
     }
