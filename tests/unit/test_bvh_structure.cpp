@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include "boxwood/accel/bvh/bvh.h"
@@ -46,6 +47,15 @@ TEST(BvhStructure, EveryBuilderOnSyntheticScenes) {
         exponential.push_back({{x, 0, 0}, {x * 1.001f, 1e-3f, 0}, {x, 0, 1e-3f}});
     }
     scenes.push_back({"exponential", exponential});
+    // Centroids a few denormal steps apart: the binned builders' scale (bins / extent)
+    // overflows to inf, every centroid maps to the first bin, and no bin boundary may be taken
+    // for a split (one side would be empty).
+    std::vector<Triangle> denormal;
+    for (int i = 0; i < 200; ++i) {
+        const float x = float(i % 50) * std::numeric_limits<float>::denorm_min();
+        denormal.push_back({{x, 0, 0}, {x, 1, 0}, {x, 0, 1}});
+    }
+    scenes.push_back({"denormal", denormal});
     for (const auto& [name, tris] : scenes)
         for (const char* builder : builders)
             for (int leaf_size : {1, 2, 4, 8, 16}) {

@@ -11,6 +11,13 @@
 #include <memory>
 #include <vector>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+#if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "find_split needs IEEE NaN: an empty side's cost (inf * 0) must never win"
+#endif
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
@@ -27,6 +34,7 @@ namespace {
 using simd::Float4;
 
 constexpr int max_bins = 256;  // BuildOptions::validate() enforces bins <= 256
+static_assert(max_bins % 8 == 0);
 constexpr std::uint32_t parallel_task_threshold = 4096;  // spawn child tasks above this
 constexpr std::uint32_t parallel_binning_threshold = 1u << 16;
 /// Nodes of this many primitives or more bin into two sets (fill_bins): from 256, the diorama
@@ -79,8 +87,24 @@ struct Binning {
     std::uint32_t count[3][max_bins];
     void reset(int bin_count) {
         bins = bin_count;
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < bins; ++b) box[a][b] = Box4{}, count[a][b] = 0;
+        const int n = bin_count;  // a local: the stores below could alias the member
+        // An empty box is one 32-byte pattern, stored whole (one AVX store per bin; the
+        // member-wise Box4 assignment took two stores, and gcc a loop of its own per row).
+        static constexpr float inf = std::numeric_limits<float>::infinity();
+        alignas(32) static constexpr float empty[8] = {inf, inf, inf, inf, -inf, -inf, -inf, -inf};
+        static_assert(sizeof(RawBox4) == sizeof empty);
+        for (int a = 0; a < 3; ++a) {
+#if defined(__AVX__)
+            const __m256 e = _mm256_load_ps(empty);
+            for (int b = 0; b < n; ++b) _mm256_storeu_ps(reinterpret_cast<float*>(&box[a][b]), e);
+#else
+            for (int b = 0; b < n; ++b) std::memcpy(&box[a][b], empty, sizeof empty);
+#endif
+            // Counts eight at a time (one wide store), past n up to a multiple of 8: max_bins
+            // is one, and the bins past n are never read.
+            for (int b = 0; b < n; b += 8)
+                for (int k = 0; k < 8; ++k) count[a][b + k] = 0;
+        }
     }
     void merge(const Binning& other) {
         for (int a = 0; a < 3; ++a)
@@ -255,7 +279,10 @@ private:
             for (int b = 1; b < map.bins; ++b) {  // split between bin b-1 and bin b
                 prefix.extend(binning.box[a][b - 1]);
                 left_count += binning.count[a][b - 1];
-                if (left_count == 0 || left_count == total) continue;
+                // A side with no primitives needs no test: its bins are all empty, so its box
+                // area is +inf and times its count, 0, NaN, which never compares below
+                // best_weighted. (Normally neither side is empty, as the first and the last
+                // bin each hold a centroid; when bins / extent overflows, all fall in bin 0.)
                 const float weighted = simd::half_area(prefix.lo, prefix.hi) * float(left_count) +
                                        right_area[b] * float(total - left_count);
                 if (weighted < best_weighted) {
