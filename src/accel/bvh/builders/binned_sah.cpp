@@ -117,7 +117,13 @@ struct BinMapping {
     Float4 lo;
     Float4 scale;  ///< bins / extent per axis (slightly less), 0 where the extent is 0
     int bins;
-    void map(Float4 c, int out[3]) const { simd::to_clamped_int3((c - lo) * scale, 0, bins - 1, out); }
+    /// Unsigned out: as indices they need no sign extension (6 instructions a pair of
+    /// primitives in bin_two_sets).
+    void map(Float4 c, std::uint32_t out[3]) const {
+        int b[3];
+        simd::to_clamped_int3((c - lo) * scale, 0, bins - 1, b);
+        for (int k = 0; k < 3; ++k) out[k] = std::uint32_t(b[k]);
+    }
     /// Whether map(c)[axis] < bin, for 1 <= bin < bins: the clamp to [0, bins - 1] cannot change
     /// that comparison, so it is left out, and so is the store of the three bins (the partition
     /// asks this of every primitive).
@@ -197,7 +203,7 @@ private:
 
     static void bin_one(const PrimRef& ref, const BinMapping& map, Binning& into) {
         const Float4 lo = ref.lo();
-        int b[3];
+        std::uint32_t b[3];
         map.map((lo + ref.hi) * Float4(0.5f), b);
         for (int a = 0; a < 3; ++a) {
             into.box[a][b[a]].extend(lo, ref.hi);
@@ -220,7 +226,7 @@ private:
         for (; i + 1 < end; i += 2) {
             const PrimRef &p = refs_[i], &q = refs_[i + 1];
             const Float4 p_lo = p.lo(), q_lo = q.lo();
-            int pb[3], qb[3];
+            std::uint32_t pb[3], qb[3];
             map.map((p_lo + p.hi) * Float4(0.5f), pb);
             map.map((q_lo + q.hi) * Float4(0.5f), qb);
             for (int a = 0; a < 3; ++a) {  // interleaved by hand: gcc keeps the stores' order
