@@ -80,5 +80,38 @@ TEST(Float4, LaneOperationsAsDocumented) {
     EXPECT_FALSE(any_greater3(Float4(nan, 2, 3, 0), Float4(1, 2, 3, 0)));
 }
 
+TEST(Float4, HalfAreaIsTheScalarSumBitForBit) {
+    // The SSE form multiplies d by (dy, dz, dx) in one go; it must round as the scalar
+    // dx * dy + dy * dz + dz * dx does, in that order (the builders' split choices hang on it).
+    std::mt19937 rng(22);
+    std::uniform_int_distribution<std::uint32_t> bits;
+    std::uniform_real_distribution<float> box(-10.0f, 10.0f);
+    const float inf = std::numeric_limits<float>::infinity();
+    const float special[] = {0.0f, -0.0f, 1e-30f, 3e38f, -3e38f, inf, -inf, std::numeric_limits<float>::denorm_min()};
+    auto expect_scalar = [](const float lo[3], const float hi[3]) {
+        const float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+        const float want = dx * dy + dy * dz + dz * dx;
+        const float got = half_area(Float4(lo[0], lo[1], lo[2], 0.0f), Float4(hi[0], hi[1], hi[2], 0.0f));
+        if (std::isnan(want)) EXPECT_TRUE(std::isnan(got));
+        else EXPECT_EQ(std::bit_cast<std::uint32_t>(got), std::bit_cast<std::uint32_t>(want))
+            << "d = " << dx << ", " << dy << ", " << dz;
+    };
+    for (int i = 0; i < 50000; ++i) {
+        float lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            auto pick = [&] {
+                if (i % 3 == 0) return std::bit_cast<float>(bits(rng));
+                if (i % 3 == 1) return special[bits(rng) % std::size(special)];
+                return box(rng);
+            };
+            lo[a] = pick(), hi[a] = pick();
+        }
+        expect_scalar(lo, hi);
+    }
+    const float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};  // the empty box: +inf
+    expect_scalar(lo, hi);
+    EXPECT_EQ(half_area(Float4(inf), Float4(-inf)), inf);
+}
+
 }  // namespace
 }  // namespace boxwood::simd

@@ -139,11 +139,21 @@ inline unsigned truncated_below(Float4 a, int bound) {
 }
 #endif
 
-/// Half the surface area of the box [lo, hi] (first three lanes): dx*dy + dy*dz + dz*dx.
+/// Half the surface area of the box [lo, hi] (first three lanes): dx*dy + dy*dz + dz*dx,
+/// summed in that order. With SSE the three products are one multiply of d by (dy, dz, dx), the
+/// same roundings as the scalar form's (a product does not depend on its operands' order); it
+/// runs in the binned builder's sweep, twice per bin boundary.
 inline float half_area(Float4 lo, Float4 hi) {
+#if BOXWOOD_FLOAT4_SSE
+    const __m128 d = _mm_sub_ps(hi.v, lo.v);
+    const __m128 p = _mm_mul_ps(d, _mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 0, 2, 1)));  // dx*dy, dy*dz, dz*dx
+    const __m128 xy_yz = _mm_add_ss(p, _mm_movehdup_ps(p));
+    return _mm_cvtss_f32(_mm_add_ss(xy_yz, _mm_movehl_ps(p, p)));
+#else
     const Float4 d = hi - lo;
     const float dx = d[0], dy = d[1], dz = d[2];
     return dx * dy + dy * dz + dz * dx;
+#endif
 }
 
 }  // namespace boxwood::simd
