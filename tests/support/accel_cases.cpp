@@ -257,6 +257,21 @@ const std::vector<AccelCase>& accel_cases() {
             out.push_back(std::move(c));
         }
         {
+            // Triangles in planes a few denormals apart (x = k * denorm_min): over so small an
+            // extent a builder's bins / extent overflows to +inf (binned SAH and sbvh map every
+            // centroid to bin 0; sbvh's scalar conversion of such a product was undefined).
+            Case c{"denormal_spread", {}, {}};
+            for (int i = 0; i < 200; ++i) {
+                const float x = float(i % 50) * std::numeric_limits<float>::denorm_min();
+                const float y = 0.01f * float(i / 50);
+                c.triangles.push_back({{x, y, 0}, {x, y + 1, 0}, {x, y, 1}});
+            }
+            c.rays = test::random_rays({{-1.0f, -0.5f, -0.5f}, {1.0f, 1.5f, 1.5f}}, 800, 33);
+            auto ap = test::axis_parallel_rays(bounds_of(c.triangles), 300, 34);
+            c.rays.insert(c.rays.end(), ap.begin(), ap.end());
+            out.push_back(std::move(c));
+        }
+        {
             // A sliver with denormal coordinates, 1e-33 thin in y and 1.3e8 long in x (found by
             // fuzz_ply): the harness's eight rays through the centre of its bounds (with and
             // without the PLY's unused fourth vertex), plus random rays at it.

@@ -64,15 +64,21 @@ struct SpatialSplit {
     std::uint32_t left_count = 0, right_count = 0;  ///< straddlers counted on both sides
 };
 
+/// trunc(x) clamped to [0, bins - 1], and 0 where x is NaN or out of int's range (as x86's
+/// conversion, INT_MIN, then the clamp gives, and as binned-sah's SSE binning does). Such x
+/// come from a scale that overflowed to +inf (extents of a few denormals); converting them
+/// with int() would be undefined.
+inline int clamped_bin(float x, int bins) {
+    if (!(x > -2147483648.0f && x < 2147483648.0f)) return 0;
+    return std::clamp(int(x), 0, bins - 1);
+}
+
 /// Centroid binning of one node: bin = floor((c - lo) * scale), clamped (as in binned-sah).
 struct CentroidBins {
     Vec3 lo;
     float scale[3] = {0, 0, 0};
     int bins = 0;
-    int bin(const Vec3& c, int axis) const {
-        const int b = int((c[axis] - lo[axis]) * scale[axis]);
-        return std::clamp(b, 0, bins - 1);
-    }
+    int bin(const Vec3& c, int axis) const { return clamped_bin((c[axis] - lo[axis]) * scale[axis], bins); }
 };
 
 /// The spatial bins of one node on one axis: planes[b] is bin b's lower plane (planes[0] the
@@ -89,7 +95,7 @@ struct SpatialBins {
         inv_width = extent > 0 ? float(bins / extent) : 0.0f;
     }
     int bin(float x) const {
-        int b = std::clamp(int((x - lo) * inv_width), 0, bins - 1);
+        int b = clamped_bin((x - lo) * inv_width, bins);  // a guess, which the planes correct
         while (b > 0 && x < planes[b]) --b;
         while (b + 1 < bins && x >= planes[b + 1]) ++b;
         return b;
