@@ -258,8 +258,9 @@ const std::vector<AccelCase>& accel_cases() {
         }
         {
             // Triangles in planes a few denormals apart (x = k * denorm_min): over so small an
-            // extent a builder's bins / extent overflows to +inf (binned SAH and sbvh map every
-            // centroid to bin 0; sbvh's scalar conversion of such a product was undefined).
+            // extent a builder's bins / extent overflows to +inf, and on x every centroid maps to
+            // bin 0 (sbvh's scalar conversion of such a product was undefined); y has real splits,
+            // which must win over x's.
             Case c{"denormal_spread", {}, {}};
             for (int i = 0; i < 200; ++i) {
                 const float x = float(i % 50) * std::numeric_limits<float>::denorm_min();

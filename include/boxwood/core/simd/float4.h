@@ -12,8 +12,19 @@
 #include <smmintrin.h>
 #define BOXWOOD_FLOAT4_SSE 1
 #endif
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 namespace boxwood::simd {
+
+/// trunc(x) clamped to [lo, hi], with SSE's conversion for x that is NaN or outside int's range
+/// (INT_MIN, so lo after the clamp). int(x) of such an x would be undefined: they come from a
+/// bin scale that overflowed to +inf (a centroid extent of a few denormals).
+inline int truncate_clamped(float x, int lo, int hi) {
+    if (!(x > -2147483648.0f && x < 2147483648.0f)) return lo;
+    return std::clamp(int(x), lo, hi);
+}
 
 struct alignas(16) Float4 {
 #if BOXWOOD_FLOAT4_SSE
@@ -126,7 +137,7 @@ inline Float4 lane_mask(int lane) {
 inline bool any_greater3(Float4 a, Float4 b) { return a.v[0] > b.v[0] || a.v[1] > b.v[1] || a.v[2] > b.v[2]; }
 inline Float4 zero_lane3(Float4 a) { return {a.v[0], a.v[1], a.v[2], 0.0f}; }
 inline void to_clamped_int3(Float4 a, int lo, int hi, int out[3]) {
-    for (int k = 0; k < 3; ++k) out[k] = std::clamp(int(a.v[k]), lo, hi);
+    for (int k = 0; k < 3; ++k) out[k] = truncate_clamped(a.v[k], lo, hi);
 }
 inline unsigned truncated_below(Float4 a, int bound) {
     unsigned mask = 0;
@@ -138,6 +149,17 @@ inline unsigned truncated_below(Float4 a, int bound) {
     return mask;
 }
 #endif
+
+/// lo then hi to p[0 .. 8): one 32-byte store where AVX is there (binned SAH's bin reset writes
+/// every empty bin so), else two.
+inline void store_pair(float* p, Float4 lo, Float4 hi) {
+#if BOXWOOD_FLOAT4_SSE && defined(__AVX__)
+    _mm256_storeu_ps(p, _mm256_set_m128(hi.v, lo.v));
+#else
+    lo.store(p);
+    hi.store(p + 4);
+#endif
+}
 
 /// Half the surface area of the box [lo, hi] (first three lanes): dx*dy + dy*dz + dz*dx,
 /// summed in that order. With SSE the three products are one multiply of d by (dy, dz, dx), the

@@ -11,9 +11,6 @@
 #include <memory>
 #include <vector>
 
-#if defined(__AVX__)
-#include <immintrin.h>
-#endif
 #if defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
 #error "find_split needs IEEE NaN: an empty side's cost (inf * 0) must never win"
 #endif
@@ -86,22 +83,18 @@ struct Binning {
     RawBox4 box[3][max_bins];
     std::uint32_t count[3][max_bins];
     void reset(int bin_count) {
+        BOXWOOD_DCHECK(bin_count >= 1 && bin_count <= max_bins);
         bins = bin_count;
         const int n = bin_count;  // a local: the stores below could alias the member
-        // An empty box is one 32-byte pattern, stored whole (one AVX store per bin; the
-        // member-wise Box4 assignment took two stores, and gcc a loop of its own per row).
-        static constexpr float inf = std::numeric_limits<float>::infinity();
-        alignas(32) static constexpr float empty[8] = {inf, inf, inf, inf, -inf, -inf, -inf, -inf};
-        static_assert(sizeof(RawBox4) == sizeof empty);
+        // Each empty box as one 32-byte store where AVX is there (the member-wise Box4
+        // assignment took two stores, and gcc a loop of its own per row).
+        const Float4 empty_lo(std::numeric_limits<float>::infinity());
+        const Float4 empty_hi(-std::numeric_limits<float>::infinity());
+        static_assert(sizeof(RawBox4) == 8 * sizeof(float));
         for (int a = 0; a < 3; ++a) {
-#if defined(__AVX__)
-            const __m256 e = _mm256_load_ps(empty);
-            for (int b = 0; b < n; ++b) _mm256_storeu_ps(reinterpret_cast<float*>(&box[a][b]), e);
-#else
-            for (int b = 0; b < n; ++b) std::memcpy(&box[a][b], empty, sizeof empty);
-#endif
-            // Counts eight at a time (one wide store), past n up to a multiple of 8: max_bins
-            // is one, and the bins past n are never read.
+            for (int b = 0; b < n; ++b) simd::store_pair(reinterpret_cast<float*>(&box[a][b]), empty_lo, empty_hi);
+            // Counts eight at a time (one store with AVX), past n up to a multiple of 8:
+            // max_bins is one, and the bins past n are never read.
             for (int b = 0; b < n; b += 8)
                 for (int k = 0; k < 8; ++k) count[a][b + k] = 0;
         }

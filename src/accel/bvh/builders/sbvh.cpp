@@ -65,13 +65,8 @@ struct SpatialSplit {
 };
 
 /// trunc(x) clamped to [0, bins - 1], and 0 where x is NaN or out of int's range (as x86's
-/// conversion, INT_MIN, then the clamp gives, and as binned-sah's SSE binning does). Such x
-/// come from a scale that overflowed to +inf (extents of a few denormals); converting them
-/// with int() would be undefined.
-inline int clamped_bin(float x, int bins) {
-    if (!(x > -2147483648.0f && x < 2147483648.0f)) return 0;
-    return std::clamp(int(x), 0, bins - 1);
-}
+/// conversion, INT_MIN, then the clamp gives, and as binned-sah's binning does).
+inline int clamped_bin(float x, int bins) { return simd::truncate_clamped(x, 0, bins - 1); }
 
 /// Centroid binning of one node: bin = floor((c - lo) * scale), clamped (as in binned-sah).
 struct CentroidBins {
@@ -92,7 +87,9 @@ struct SpatialBins {
         lo = box.lo[axis];
         const double extent = double(box.hi[axis]) - double(box.lo[axis]);
         for (int b = 0; b <= bins; ++b) planes[b] = float(double(lo) + extent * b / bins);
-        inv_width = extent > 0 ? float(bins / extent) : 0.0f;
+        // At most FLT_MAX: bins over a few denormals of extent does not fit a float, and a
+        // double-to-float conversion out of range is undefined (bin() then corrects the guess).
+        inv_width = extent > 0 ? float(std::min(bins / extent, double(std::numeric_limits<float>::max()))) : 0.0f;
     }
     int bin(float x) const {
         int b = clamped_bin((x - lo) * inv_width, bins);  // a guess, which the planes correct
