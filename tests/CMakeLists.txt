@@ -53,6 +53,18 @@ boxwood_add_test_suite(property)
 boxwood_add_test_suite(cli)
 boxwood_add_test_suite(image)
 
+# Float4's scalar fallback (what a build without SSE4.1, e.g. BOXWOOD_NATIVE=OFF, compiles) is
+# tested too: the same test file, compiled with SSE4.1 and everything after it turned off.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
+  add_executable(test_float4_scalar unit/test_float4.cpp)
+  target_link_libraries(test_float4_scalar PRIVATE boxwood_warnings GTest::gtest_main)
+  target_include_directories(test_float4_scalar PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_options(test_float4_scalar PRIVATE -mno-sse4.1)
+  target_compile_definitions(test_float4_scalar PRIVATE BOXWOOD_TEST_SCALAR_FLOAT4=1)  # asserted there
+  add_test(NAME unit.test_float4_scalar COMMAND test_float4_scalar)
+  set_tests_properties(unit.test_float4_scalar PROPERTIES LABELS unit)
+endif()
+
 # The sbvh's reference clipping is a private header of the BVH builders.
 target_include_directories(test_split_reference PRIVATE ${PROJECT_SOURCE_DIR}/src/accel/bvh)
 # RayBoxPrecomp (the slab test's per-ray set-up) is a private header of the BVH traversal.

@@ -259,8 +259,8 @@ const std::vector<AccelCase>& accel_cases() {
         {
             // Triangles in planes a few denormals apart (x = k * denorm_min): over so small an
             // extent a builder's bins / extent overflows to +inf, and on x every centroid maps to
-            // bin 0 (sbvh's scalar conversion of such a product was undefined); y has real splits,
-            // which must win over x's.
+            // bin 0 (sbvh's scalar conversion of such a product was undefined), while y has real
+            // splits beside x's NaN costs.
             Case c{"denormal_spread", {}, {}};
             for (int i = 0; i < 200; ++i) {
                 const float x = float(i % 50) * std::numeric_limits<float>::denorm_min();

@@ -12,6 +12,10 @@
 
 #include "boxwood/core/simd/float4.h"
 
+#if defined(BOXWOOD_TEST_SCALAR_FLOAT4) && defined(BOXWOOD_FLOAT4_SSE)
+#error "test_float4_scalar must compile Float4's scalar fallback (SSE4.1 is still on)"
+#endif
+
 namespace boxwood::simd {
 namespace {
 

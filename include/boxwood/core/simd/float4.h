@@ -18,13 +18,12 @@
 
 namespace boxwood::simd {
 
-/// trunc(x) clamped to [lo, hi], with SSE's conversion for x that is NaN or outside int's range
-/// (INT_MIN, so lo after the clamp). int(x) of such an x would be undefined: they come from a
-/// bin scale that overflowed to +inf (a centroid extent of a few denormals).
-inline int truncate_clamped(float x, int lo, int hi) {
-    if (!(x > -2147483648.0f && x < 2147483648.0f)) return lo;
-    return std::clamp(int(x), lo, hi);
-}
+/// Whether int(x) is defined: x is not NaN and truncates into int's range. SSE's conversion
+/// gives INT_MIN for every other x; int(x) of one would be undefined (such x come from a bin scale
+/// that overflowed to +inf, over a centroid extent of a few denormals).
+inline bool fits_int(float x) { return x > -2147483648.0f && x < 2147483648.0f; }
+/// trunc(x) clamped to [lo, hi], as SSE's conversion and a clamp give it: lo where !fits_int(x).
+inline int truncate_clamped(float x, int lo, int hi) { return fits_int(x) ? std::clamp(int(x), lo, hi) : lo; }
 
 struct alignas(16) Float4 {
 #if BOXWOOD_FLOAT4_SSE
@@ -143,8 +142,7 @@ inline unsigned truncated_below(Float4 a, int bound) {
     unsigned mask = 0;
     for (int k = 0; k < 4; ++k) {
         const float x = a.v[k];
-        const bool fits = x > -2147483648.0f && x < 2147483648.0f;  // else SSE's INT_MIN
-        mask |= unsigned(!fits || int(x) < bound) << k;
+        mask |= unsigned(!fits_int(x) || int(x) < bound) << k;  // SSE's INT_MIN is below
     }
     return mask;
 }

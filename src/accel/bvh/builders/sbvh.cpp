@@ -64,16 +64,14 @@ struct SpatialSplit {
     std::uint32_t left_count = 0, right_count = 0;  ///< straddlers counted on both sides
 };
 
-/// trunc(x) clamped to [0, bins - 1], and 0 where x is NaN or out of int's range (as x86's
-/// conversion, INT_MIN, then the clamp gives, and as binned-sah's binning does).
-inline int clamped_bin(float x, int bins) { return simd::truncate_clamped(x, 0, bins - 1); }
-
 /// Centroid binning of one node: bin = floor((c - lo) * scale), clamped (as in binned-sah).
 struct CentroidBins {
     Vec3 lo;
     float scale[3] = {0, 0, 0};
     int bins = 0;
-    int bin(const Vec3& c, int axis) const { return clamped_bin((c[axis] - lo[axis]) * scale[axis], bins); }
+    int bin(const Vec3& c, int axis) const {
+        return simd::truncate_clamped((c[axis] - lo[axis]) * scale[axis], 0, bins - 1);  // NaN, inf: 0
+    }
 };
 
 /// The spatial bins of one node on one axis: planes[b] is bin b's lower plane (planes[0] the
@@ -92,7 +90,7 @@ struct SpatialBins {
         inv_width = extent > 0 ? float(std::min(bins / extent, double(std::numeric_limits<float>::max()))) : 0.0f;
     }
     int bin(float x) const {
-        int b = clamped_bin((x - lo) * inv_width, bins);  // a guess, which the planes correct
+        int b = simd::truncate_clamped((x - lo) * inv_width, 0, bins - 1);  // a guess the planes correct
         while (b > 0 && x < planes[b]) --b;
         while (b + 1 < bins && x >= planes[b + 1]) ++b;
         return b;
